@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(crawlsim VERSION 0.1.0 LANGUAGES CXX)
+
+# Simbody 3.7's headers do not compile as C++20 with GCC 12 (SIMBODY_NOTES.md).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CRAWLSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CRAWLSIM_WERROR "Treat warnings as errors" OFF)
+option(CRAWLSIM_BUILD_TESTS "Build the test suite" ON)
+
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+# The C++ build of Lua: Lua errors unwind C++ frames (destructors run).
+pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4-c++)
+
+set(CRAWLSIM_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(CRAWLSIM_WERROR)
+  list(APPEND CRAWLSIM_WARNINGS -Werror)
+endif()
+if(CRAWLSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Everything but main(), so that tests link the same code.
+add_library(crawlsim_core STATIC
+  bindings/LuaSandbox.cpp
+  bindings/TableReader.cpp
+  bindings/ScenarioApi.cpp
+  src/model/ModelLoader.cpp
+  src/control/Cpg.cpp
+  src/control/ArmKinematics.cpp
+  src/control/DecisionLayer.cpp
+  src/control/Controller.cpp
+  src/params/ParamRegistry.cpp
+  src/physics/CrawlerSystem.cpp
+  src/sim/GaitMetrics.cpp
+  src/sim/Simulation.cpp
+  src/sim/TrajectoryLog.cpp
+  src/sim/RunSummary.cpp
+  src/app/RunCommand.cpp
+)
+target_include_directories(crawlsim_core PUBLIC src bindings)
+target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})
+target_compile_definitions(crawlsim_core PUBLIC
+  CRAWLSIM_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
+  CRAWLSIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  CRAWLSIM_VERSION="${PROJECT_VERSION}")
+# Simbody through its imported targets: its headers come in as -isystem (no warnings).
+target_link_libraries(crawlsim_core PUBLIC
+  SimTKsimbody SimTKmath SimTKcommon
+  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA)
+target_precompile_headers(crawlsim_core PRIVATE <Simbody.h>)
+
+add_executable(crawlsim src/app/main.cpp)
+target_link_libraries(crawlsim PRIVATE crawlsim_core)
+target_compile_options(crawlsim PRIVATE ${CRAWLSIM_WARNINGS})
+
+if(CRAWLSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,73 @@
+#pragma once
+// A Lua 5.4 state with the habits of Redis and nmap: only safe libraries, text chunks
+// only, an instruction budget per call, an allocator with a cap, tracebacks on error.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+struct lua_State;
+struct lua_Debug;
+
+namespace crawlsim {
+
+// A Lua failure already formatted for the user ("file:line: message" + traceback).
+class LuaError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SandboxLimits {
+  std::size_t memory_bytes = 256u << 20;      // allocator cap
+  std::int64_t instructions_per_call = 200'000'000;  // top-level chunk and each callback
+};
+
+class LuaSandbox {
+ public:
+  explicit LuaSandbox(SandboxLimits limits = {}, std::uint64_t seed = 0);
+  ~LuaSandbox();
+  LuaSandbox(const LuaSandbox&) = delete;
+  LuaSandbox& operator=(const LuaSandbox&) = delete;
+
+  lua_State* get() const { return L_; }
+
+  // Seeds math.random (the scenario seed makes runs reproducible).
+  void seedRandom(std::uint64_t seed);
+
+  // Loads a text chunk (binary chunks are refused) and runs it under the budget.
+  // Returns the number of results left on the stack. Throws LuaError.
+  int runFile(const std::string& path, int nresults = 0);
+  int runString(const std::string& code, const std::string& chunkname, int nresults = 0);
+
+  // Calls the function at the top of the stack (below its nargs arguments) under the
+  // budget, with a traceback on error; `context` prefixes the message (e.g. "at t=4.000 s").
+  void protectedCall(int nargs, int nresults, const std::string& context);
+
+  // Asynchronous interrupt (Ctrl-C): the running script stops with an error.
+  void requestInterrupt() { interrupt_ = 1; }
+  void clearInterrupt() { interrupt_ = 0; }
+
+  std::size_t memoryInUse() const { return used_; }
+  const SandboxLimits& limits() const { return limits_; }
+
+  // Directory from which `require` may load helper modules ("" = require disabled).
+  void setModuleDirectory(const std::string& dir);
+
+ private:
+  static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
+  static void countHook(lua_State* L, ::lua_Debug* ar);
+  void armBudget();
+
+  lua_State* L_ = nullptr;
+  SandboxLimits limits_;
+  std::size_t used_ = 0;
+  std::int64_t budget_left_ = 0;
+  volatile int interrupt_ = 0;
+  std::string module_dir_;
+};
+
+// The sandbox that owns a lua_State (stored in the state's extra space).
+LuaSandbox& sandboxOf(lua_State* L);
+
+}  // namespace crawlsim

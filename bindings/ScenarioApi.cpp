@@ -1,0 +1,486 @@
+#include "ScenarioApi.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "TableReader.h"
+#include "params/ParamRegistry.h"
+#include "sim/Simulation.h"
+
+namespace crawlsim {
+namespace {
+
+ScenarioApi& api(lua_State* L) {
+  return *static_cast<ScenarioApi*>(lua_touserdata(L, lua_upvalueindex(1)));
+}
+
+std::string fmtNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// scenario{ name=, duration=, seed=, model=, log_dt=, step= }
+int l_scenario(lua_State* L) {
+  auto& a = api(L);
+  luaL_checktype(L, 1, LUA_TTABLE);
+  auto& c = a.config();
+  try {
+    TableReader t(L, 1, "scenario{}");
+    c.name = t.string("name", c.name);
+    c.duration = t.number("duration", c.duration);
+    double seed = t.number("seed", static_cast<double>(c.seed));
+    c.model = t.string("model", c.model);
+    c.log_dt = t.number("log_dt", c.log_dt);
+    c.step = t.number("step", c.step);
+    t.string("description", "");
+    t.rejectUnknown();
+    if (c.duration <= 0 || c.duration > 3600) t.fail("duration", "must be in (0, 3600] s, got " + fmtNumber(c.duration));
+    if (seed < 0 || seed != std::floor(seed) || seed > 9.007e15) t.fail("seed", "must be a non-negative integer");
+    c.seed = static_cast<std::uint64_t>(seed);
+    if (!a.seedOverride()) sandboxOf(L).seedRandom(c.seed);
+    if (c.log_dt < 0.001 || c.log_dt > 10) t.fail("log_dt", "must be in [0.001, 10] s");
+    if (c.step < 1e-5 || c.step > 0.005) t.fail("step", "must be in [1e-05, 0.005] s");
+    if (c.name.empty()) t.fail("name", "must not be empty");
+  } catch (const LuaError& e) {
+    return luaL_error(L, "%s", e.what());
+  }
+  return 0;
+}
+
+// mark{ id=, x=, y=, radius=0.03, hand="left"|"right" }
+int l_mark(lua_State* L) {
+  auto& a = api(L);
+  luaL_checktype(L, 1, LUA_TTABLE);
+  Mark m;
+  try {
+    TableReader t(L, 1, "mark{}");
+    m.id = t.string("id", "");
+    m.x = t.number("x");
+    m.y = t.number("y");
+    m.radius = t.number("radius", 0.03);
+    std::string hand = t.string("hand", "");
+    t.rejectUnknown();
+    if (m.radius <= 0 || m.radius > 0.5) t.fail("radius", "must be in (0, 0.5] m, got " + fmtNumber(m.radius));
+    if (hand == "left") m.hand = Hand::Left;
+    else if (hand == "right") m.hand = Hand::Right;
+    else if (!hand.empty()) t.fail("hand", "must be \"left\" or \"right\", got \"" + hand + "\"");
+  } catch (const LuaError& e) {
+    return luaL_error(L, "%s", e.what());
+  }
+  a.addMark(m);
+  return 0;
+}
+
+// at(t, fn): fn runs once when simulated time reaches t.
+int l_at(lua_State* L) {
+  auto& a = api(L);
+  double t = luaL_checknumber(L, 1);
+  luaL_checktype(L, 2, LUA_TFUNCTION);
+  if (!std::isfinite(t) || t < 0) return luaL_error(L, "at(t, fn): t must be a finite time >= 0 s, got %f", t);
+  lua_pushvalue(L, 2);
+  int ref = luaL_ref(L, LUA_REGISTRYINDEX);
+  a.addTimer(t, 0, ref);
+  return 0;
+}
+
+// every(dt, fn): fn runs at dt, 2 dt, ... from now.
+int l_every(lua_State* L) {
+  auto& a = api(L);
+  double dt = luaL_checknumber(L, 1);
+  luaL_checktype(L, 2, LUA_TFUNCTION);
+  if (!std::isfinite(dt) || dt < 1e-4) return luaL_error(L, "every(dt, fn): dt must be >= 0.0001 s, got %f", dt);
+  lua_pushvalue(L, 2);
+  int ref = luaL_ref(L, LUA_REGISTRYINDEX);
+  a.addTimer(a.currentTime() + dt, dt, ref);
+  return 0;
+}
+
+// Parameter tables: __index / __newindex go through the registry.
+int l_param_index(lua_State* L) {
+  auto& a = api(L);
+  const char* group = lua_tostring(L, lua_upvalueindex(2));
+  const char* key = luaL_checkstring(L, 2);
+  const ParamSpec* spec = findParam(group, key);
+  if (!spec) {
+    std::string hint = nearestName(key, paramNames(group));
+    return luaL_error(L, "unknown parameter %s.%s%s", group, key,
+                      hint.empty() ? "" : (" (did you mean " + std::string(group) + "." + hint + "?)").c_str());
+  }
+  lua_pushnumber(L, spec->ref(a.params()));
+  return 1;
+}
+
+int l_param_newindex(lua_State* L) {
+  auto& a = api(L);
+  const char* group = lua_tostring(L, lua_upvalueindex(2));
+  const char* key = luaL_checkstring(L, 2);
+  const ParamSpec* spec = findParam(group, key);
+  if (!spec) {
+    std::string hint = nearestName(key, paramNames(group));
+    return luaL_error(L, "unknown parameter %s.%s%s", group, key,
+                      hint.empty() ? "" : (" (did you mean " + std::string(group) + "." + hint + "?)").c_str());
+  }
+  double v = 0;
+  if (spec->integral && lua_isboolean(L, 3)) {
+    v = lua_toboolean(L, 3) ? 1 : 0;
+  } else if (lua_type(L, 3) == LUA_TNUMBER) {
+    v = lua_tonumber(L, 3);
+  } else {
+    return luaL_error(L, "%s.%s must be a number in [%f, %f] %s, got %s", group, key, spec->min, spec->max,
+                      spec->unit.c_str(), luaL_typename(L, 3));
+  }
+  std::string err = setParam(a.params(), *spec, v);
+  if (!err.empty()) return luaL_error(L, "%s", err.c_str());
+  return 0;
+}
+
+int l_param_pairs_next(lua_State* L) {
+  const char* group = lua_tostring(L, lua_upvalueindex(2));
+  auto names = paramNames(group);
+  std::size_t i = 0;
+  if (!lua_isnil(L, 2)) {
+    std::string k = luaL_checkstring(L, 2);
+    auto it = std::find(names.begin(), names.end(), k);
+    i = it == names.end() ? names.size() : static_cast<std::size_t>(it - names.begin()) + 1;
+  }
+  if (i >= names.size()) return 0;
+  lua_pushstring(L, names[i].c_str());
+  lua_pushnumber(L, findParam(group, names[i])->ref(api(L).params()));
+  return 2;
+}
+
+int l_param_pairs(lua_State* L) {
+  lua_pushvalue(L, lua_upvalueindex(3));  // next function
+  lua_pushvalue(L, 1);
+  lua_pushnil(L);
+  return 3;
+}
+
+// sim.time and friends (read-only).
+int l_sim_index(lua_State* L) {
+  auto& a = api(L);
+  std::string key = luaL_checkstring(L, 2);
+  if (key == "time") {
+    lua_pushnumber(L, a.currentTime());
+    return 1;
+  }
+  lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");
+  if (lua_getfield(L, -1, key.c_str()) != LUA_TNIL) return 1;
+  return luaL_error(L, "unknown field sim.%s (known: time, torso, mark, fell, distance)", key.c_str());
+}
+
+// sim.torso() -> {x, y, z}; sim.mark(id) -> table or nil; sim.fell(); sim.distance()
+int l_sim_torso(lua_State* L) {
+  auto* sim = api(L).simulation();
+  lua_createtable(L, 0, 3);
+  const double p[3] = {sim ? sim->getSensors().torso_position.x() : 0.0, sim ? sim->getSensors().torso_position.y() : 0.0,
+                       sim ? sim->getSensors().torso_position.z() : 0.0};
+  const char* k[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    lua_pushnumber(L, p[i]);
+    lua_setfield(L, -2, k[i]);
+  }
+  return 1;
+}
+
+int l_sim_mark(lua_State* L) {
+  auto& a = api(L);
+  std::string id = luaL_checkstring(L, 1);
+  const std::vector<Mark>& marks = a.simulation() ? a.simulation()->controller().decision().marks() : a.pendingMarks();
+  for (const auto& m : marks) {
+    if (m.id != id) continue;
+    lua_createtable(L, 0, 8);
+    lua_pushstring(L, m.id.c_str()), lua_setfield(L, -2, "id");
+    lua_pushnumber(L, m.x), lua_setfield(L, -2, "x");
+    lua_pushnumber(L, m.y), lua_setfield(L, -2, "y");
+    lua_pushboolean(L, m.reached), lua_setfield(L, -2, "reached");
+    lua_pushboolean(L, m.active), lua_setfield(L, -2, "active");
+    if (m.used_hand) lua_pushstring(L, std::string(handName(*m.used_hand)).c_str()), lua_setfield(L, -2, "hand");
+    if (m.error_m) lua_pushnumber(L, *m.error_m), lua_setfield(L, -2, "error_m");
+    if (m.touchdown_s) lua_pushnumber(L, *m.touchdown_s), lua_setfield(L, -2, "touchdown_s");
+    if (m.reach_start_s) lua_pushnumber(L, *m.reach_start_s), lua_setfield(L, -2, "reach_start_s");
+    return 1;
+  }
+  lua_pushnil(L);
+  return 1;
+}
+
+int l_sim_fell(lua_State* L) {
+  auto* sim = api(L).simulation();
+  lua_pushboolean(L, sim && sim->metrics().fell());
+  return 1;
+}
+
+int l_sim_distance(lua_State* L) {
+  auto* sim = api(L).simulation();
+  lua_pushnumber(L, sim ? sim->metrics().distance() : 0.0);
+  return 1;
+}
+
+// expect.reached(id [, max_error]), expect.no_fall(), expect.speed_at_least(v),
+// expect.distance_at_least(d), expect.that(text, fn)
+int l_expect(lua_State* L) {
+  auto& a = api(L);
+  const int kind = static_cast<int>(lua_tointeger(L, lua_upvalueindex(2)));
+  ScenarioApi::ExpectSpec e{static_cast<ScenarioApi::ExpectSpec::Kind>(kind), "", 0, 0, ""};
+  using K = ScenarioApi::ExpectSpec::Kind;
+  switch (e.kind) {
+    case K::Reached:
+      e.mark = luaL_checkstring(L, 1);
+      e.value = luaL_optnumber(L, 2, 0.03);
+      e.text = "mark " + e.mark + " reached within " + fmtNumber(e.value) + " m";
+      break;
+    case K::NoFall:
+      e.text = "no fall";
+      break;
+    case K::SpeedAtLeast:
+      e.value = luaL_checknumber(L, 1);
+      e.text = "mean speed >= " + fmtNumber(e.value) + " m/s";
+      break;
+    case K::DistanceAtLeast:
+      e.value = luaL_checknumber(L, 1);
+      e.text = "distance >= " + fmtNumber(e.value) + " m";
+      break;
+    case K::Predicate:
+      e.text = luaL_checkstring(L, 1);
+      luaL_checktype(L, 2, LUA_TFUNCTION);
+      lua_pushvalue(L, 2);
+      e.ref = luaL_ref(L, LUA_REGISTRYINDEX);
+      break;
+  }
+  if (!std::isfinite(e.value)) return luaL_error(L, "expect: the value must be finite");
+  a.addExpectation(e);
+  return 0;
+}
+
+int l_readonly(lua_State* L) {
+  return luaL_error(L, "sim.%s is read-only", luaL_checkstring(L, 2));
+}
+
+}  // namespace
+
+ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), params_(params) {
+  installGlobals();
+}
+
+ScenarioApi::~ScenarioApi() = default;
+
+void ScenarioApi::installGlobals() {
+  lua_State* L = lua_.get();
+  const std::pair<const char*, lua_CFunction> fns[] = {
+      {"scenario", l_scenario}, {"mark", l_mark}, {"at", l_at}, {"every", l_every}};
+  for (auto [name, fn] : fns) {
+    lua_pushlightuserdata(L, this);
+    lua_pushcclosure(L, fn, 1);
+    lua_setglobal(L, name);
+  }
+  for (const auto& g : paramGroups()) installParamTable(g);
+  // sim
+  lua_newtable(L);
+  lua_newtable(L);
+  lua_pushlightuserdata(L, this);
+  lua_pushcclosure(L, l_sim_index, 1);
+  lua_setfield(L, -2, "__index");
+  lua_pushcfunction(L, l_readonly);
+  lua_setfield(L, -2, "__newindex");
+  lua_pushstring(L, "sim");
+  lua_setfield(L, -2, "__metatable");
+  lua_setmetatable(L, -2);
+  lua_setglobal(L, "sim");
+  lua_newtable(L);  // sim's functions, looked up by l_sim_index
+  const std::pair<const char*, lua_CFunction> simFns[] = {
+      {"torso", l_sim_torso}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance}};
+  for (auto [name, fn] : simFns) {
+    lua_pushlightuserdata(L, this);
+    lua_pushcclosure(L, fn, 1);
+    lua_setfield(L, -2, name);
+  }
+  lua_setfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");
+  // expect.*
+  lua_newtable(L);
+  const std::pair<const char*, ExpectSpec::Kind> kinds[] = {{"reached", ExpectSpec::Kind::Reached},
+                                                          {"no_fall", ExpectSpec::Kind::NoFall},
+                                                          {"speed_at_least", ExpectSpec::Kind::SpeedAtLeast},
+                                                          {"distance_at_least", ExpectSpec::Kind::DistanceAtLeast},
+                                                          {"that", ExpectSpec::Kind::Predicate}};
+  for (auto [name, kind] : kinds) {
+    lua_pushlightuserdata(L, this);
+    lua_pushinteger(L, static_cast<int>(kind));
+    lua_pushcclosure(L, l_expect, 2);
+    lua_setfield(L, -2, name);
+  }
+  lua_setglobal(L, "expect");
+}
+
+std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {
+  std::vector<Expectation> out;
+  using K = ExpectSpec::Kind;
+  for (const auto& e : expects_) {
+    Expectation r{e.text, false, ""};
+    if (!sim_) {
+      r.detail = "the run did not start";
+      out.push_back(r);
+      continue;
+    }
+    const auto& met = sim_->metrics();
+    switch (e.kind) {
+      case K::Reached: {
+        const Mark* found = nullptr;
+        for (const auto& m : sim_->controller().decision().marks())
+          if (m.id == e.mark) found = &m;
+        if (!found) {
+          r.detail = "no mark with id '" + e.mark + "'";
+        } else if (!found->reached) {
+          r.detail = found->attempts ? "not reached (" + std::to_string(found->attempts) + " attempts)" : "never reached for";
+        } else {
+          r.passed = found->error_m && *found->error_m <= e.value;
+          r.detail = "error " + fmtNumber(found->error_m.value_or(-1)) + " m";
+        }
+        break;
+      }
+      case K::NoFall:
+        r.passed = !met.fell();
+        if (met.fell()) r.detail = "fell at t=" + fmtNumber(*met.fallTime()) + " s: " + met.fallReason();
+        break;
+      case K::SpeedAtLeast: {
+        const double v = sim_->getTime() > 0 ? met.distance() / sim_->getTime() : 0;
+        r.passed = v >= e.value;
+        r.detail = "mean speed " + fmtNumber(v) + " m/s";
+        break;
+      }
+      case K::DistanceAtLeast:
+        r.passed = met.distance() >= e.value;
+        r.detail = "distance " + fmtNumber(met.distance()) + " m";
+        break;
+      case K::Predicate: {
+        lua_State* L = lua_.get();
+        lua_rawgeti(L, LUA_REGISTRYINDEX, e.ref);
+        try {
+          lua_.protectedCall(0, 1, "expect.that(\"" + e.text + "\")");
+          r.passed = lua_toboolean(L, -1);
+          lua_pop(L, 1);
+        } catch (const LuaError& err) {
+          r.detail = err.what();
+        }
+        break;
+      }
+    }
+    if (!ran_to_end && r.passed) r.detail += r.detail.empty() ? "run ended early" : "; run ended early";
+    out.push_back(r);
+  }
+  return out;
+}
+
+void ScenarioApi::installParamTable(const std::string& group) {
+  lua_State* L = lua_.get();
+  lua_newtable(L);  // proxy (always empty)
+  lua_newtable(L);  // metatable
+  lua_pushlightuserdata(L, this);
+  lua_pushstring(L, group.c_str());
+  lua_pushcclosure(L, l_param_index, 2);
+  lua_setfield(L, -2, "__index");
+  lua_pushlightuserdata(L, this);
+  lua_pushstring(L, group.c_str());
+  lua_pushcclosure(L, l_param_newindex, 2);
+  lua_setfield(L, -2, "__newindex");
+  lua_pushlightuserdata(L, this);
+  lua_pushstring(L, group.c_str());
+  lua_pushlightuserdata(L, this);
+  lua_pushstring(L, group.c_str());
+  lua_pushcclosure(L, l_param_pairs_next, 2);
+  lua_pushcclosure(L, l_param_pairs, 3);
+  lua_setfield(L, -2, "__pairs");
+  lua_pushstring(L, group.c_str());
+  lua_setfield(L, -2, "__metatable");
+  lua_setmetatable(L, -2);
+  lua_setglobal(L, group.c_str());
+}
+
+void ScenarioApi::load(const std::string& path) {
+  config_.file = path;
+  if (config_.name.empty()) {
+    std::string stem = path.substr(path.find_last_of('/') + 1);
+    if (stem.size() > 4 && stem.substr(stem.size() - 4) == ".lua") stem.resize(stem.size() - 4);
+    config_.name = stem;
+  }
+  loading_ = true;
+  try {
+    lua_.runFile(path, 0);
+  } catch (...) {
+    loading_ = false;
+    throw;
+  }
+  loading_ = false;
+}
+
+double ScenarioApi::currentTime() const { return sim_ ? sim_->getTime() : 0.0; }
+
+void ScenarioApi::attach(Simulation* sim) {
+  sim_ = sim;
+  if (sim_) {
+    for (const auto& m : pending_marks_) sim_->controller().decision().addMark(m);
+  }
+}
+
+void ScenarioApi::addMark(const Mark& in) {
+  Mark m = in;
+  auto& marks = sim_ ? sim_->controller().decision().marks() : pending_marks_;
+  if (m.id.empty()) m.id = "m" + std::to_string(marks.size() + 1);
+  for (const auto& other : marks)
+    if (other.id == m.id) {
+      lua_State* L = lua_.get();
+      luaL_error(L, "mark{}: id '%s' is used twice", m.id.c_str());
+    }
+  if (sim_) sim_->controller().decision().addMark(m);
+  else pending_marks_.push_back(m);
+}
+
+void ScenarioApi::addTimer(double first, double period, int ref) {
+  Timer t;
+  t.first = t.next = first;
+  t.period = period;
+  t.ref = ref;
+  t.seq = seq_++;
+  timers_.push_back(t);
+  next_due_ = std::min(next_due_, first);
+}
+
+void ScenarioApi::runDue() {
+  const double now = currentTime() + 1e-9;
+  if (now < next_due_) return;
+  lua_State* L = lua_.get();
+  for (;;) {
+    // Earliest due timer, ties by creation order: deterministic.
+    int best = -1;
+    for (std::size_t i = 0; i < timers_.size(); ++i) {
+      if (timers_[i].next > now) continue;
+      if (best < 0 || timers_[i].next < timers_[best].next ||
+          (timers_[i].next == timers_[best].next && timers_[i].seq < timers_[best].seq))
+        best = static_cast<int>(i);
+    }
+    if (best < 0) break;
+    Timer t = timers_[best];
+    if (t.period > 0) {
+      timers_[best].count++;
+      timers_[best].next = t.first + static_cast<double>(timers_[best].count) * t.period;
+    } else {
+      timers_.erase(timers_.begin() + best);
+    }
+    lua_rawgeti(L, LUA_REGISTRYINDEX, t.ref);
+    if (t.period == 0) luaL_unref(L, LUA_REGISTRYINDEX, t.ref);
+    std::ostringstream ctx;
+    ctx.setf(std::ios::fixed);
+    ctx.precision(3);
+    ctx << "at t=" << currentTime() << " s";
+    lua_.protectedCall(0, 0, ctx.str());
+  }
+  next_due_ = 1e300;
+  for (const auto& t : timers_) next_due_ = std::min(next_due_, t.next);
+}
+
+}  // namespace crawlsim

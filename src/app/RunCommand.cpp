@@ -1,0 +1,201 @@
+#include "app/RunCommand.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "LuaSandbox.h"
+#include "ScenarioApi.h"
+#include "model/ModelLoader.h"
+#include "sim/RunSummary.h"
+#include "sim/Simulation.h"
+#include "sim/TrajectoryLog.h"
+
+namespace fs = std::filesystem;
+
+namespace crawlsim {
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+LuaSandbox* g_sandbox = nullptr;
+
+void onSigint(int) {
+  g_interrupted = 1;
+  if (g_sandbox) g_sandbox->requestInterrupt();
+}
+
+std::string scenarioDir(const std::string& file) {
+  fs::path p(file);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool on) : on_(on && isatty(STDERR_FILENO)) {}
+  void update(const Simulation& sim, double duration, double wall) {
+    if (!on_ || wall < next_) return;
+    next_ = wall + 0.25;
+    int reached = 0, total = 0;
+    for (const auto& m : sim.controller().decision().marks()) total++, reached += m.reached ? 1 : 0;
+    std::fprintf(stderr, "\r  t = %6.2f / %.2f s   RTF %6.1f   marks %d/%d reached   ", sim.getTime(), duration,
+                 wall > 0 ? sim.getTime() / wall : 0.0, reached, total);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    if (shown_) std::fprintf(stderr, "\r%80s\r", "");
+  }
+
+ private:
+  bool on_;
+  bool shown_ = false;
+  double next_ = 0.25;
+};
+
+}  // namespace
+
+std::string resolveModelPath(const std::string& model, const std::string& scenario_file) {
+  const bool isPath = model.find('/') != std::string::npos || (model.size() > 4 && model.substr(model.size() - 4) == ".lua");
+  if (isPath) {
+    if (fs::exists(model)) return model;
+    fs::path rel = fs::path(scenarioDir(scenario_file)) / model;
+    if (fs::exists(rel)) return rel.string();
+    return model;
+  }
+  const std::string file = model + ".lua";
+  for (const fs::path& dir : {fs::path(scenarioDir(scenario_file)) / ".." / "models", fs::path("models"),
+                              fs::path(CRAWLSIM_MODEL_DIR)}) {
+    if (fs::exists(dir / file)) return (dir / file).lexically_normal().string();
+  }
+  return (fs::path(CRAWLSIM_MODEL_DIR) / file).string();
+}
+
+int runScenario(const RunRequest& req) {
+  ControllerParams params;
+  LuaSandbox lua({}, req.seed.value_or(1));
+  lua.setModuleDirectory((fs::path(scenarioDir(req.scenario)) / "lib").string());
+  ScenarioApi api(lua, params);
+  if (req.seed) api.setSeedOverride(*req.seed);
+
+  // 1. Configuration phase: the script's top level.
+  if (!fs::exists(req.scenario)) {
+    std::cerr << "crawlsim: " << req.scenario << ": no such scenario file\n";
+    return kExitBadInput;
+  }
+  try {
+    api.load(req.scenario);
+  } catch (const LuaError& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  ScenarioConfig& cfg = api.config();
+  if (req.duration) cfg.duration = *req.duration;
+  if (req.seed) cfg.seed = *req.seed;
+
+  RobotModel model;
+  try {
+    model = loadRobotModel(resolveModelPath(cfg.model, req.scenario));
+  } catch (const ModelError& e) {
+    std::cerr << "crawlsim: model: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  const fs::path out = req.out_dir ? fs::path(*req.out_dir) : fs::path("out") / cfg.name;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "crawlsim: cannot create output folder " << out << ": " << ec.message() << "\n";
+    return kExitBadInput;
+  }
+
+  // 2. Simulation phase.
+  PhysicsOptions physics;
+  physics.step = cfg.step;
+  Simulation sim(model, &params, physics);
+  TrajectoryLog log;
+  RunSummaryInfo info;
+  info.scenario = cfg.name;
+  info.seed = cfg.seed;
+  try {
+    sim.initialize();
+  } catch (const std::exception& e) {
+    std::cerr << "crawlsim: model: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  api.attach(&sim);
+  try {
+    log.open((out / "trajectory.csv").string());
+  } catch (const std::exception& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  g_sandbox = &lua;
+  g_interrupted = 0;
+  auto previous = std::signal(SIGINT, onSigint);
+  ProgressLine progress(!req.quiet);
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  int code = kExitOk;
+  const long logEvery = std::max(1L, std::lround(cfg.log_dt / cfg.step));
+  const long totalSteps = std::lround(cfg.duration / cfg.step);
+  try {
+    api.runDue();  // at(0, ...)
+    log.append(sim);
+    for (long n = 1; n <= totalSteps && !g_interrupted; ++n) {
+      sim.step();
+      api.runDue();
+      if (n % logEvery == 0) log.append(sim);
+      if ((n & 255) == 0) progress.update(sim, cfg.duration, wall());
+    }
+    if (g_interrupted) {
+      info.error = fmt::format("interrupted at t={:.3f} s", sim.getTime());
+      code = kExitInterrupted;
+    }
+  } catch (const LuaError& e) {
+    info.error = e.what();
+    code = kExitBadInput;
+  } catch (const SimulationDiverged& e) {
+    info.error = e.what();
+    code = kExitSimFailed;
+  }
+  info.wall_time_s = wall();
+  std::signal(SIGINT, previous);
+  g_sandbox = nullptr;
+  progress.finish();
+  log.close();
+
+  // 3. Outputs.
+  info.expectations = api.evaluateExpectations(code == kExitOk);
+  if (code == kExitOk)
+    for (const auto& e : info.expectations)
+      if (!e.passed) code = kExitExpectation;
+  info.exit_code = code;
+  try {
+    writeRunSummary((out / "summary.json").string(), sim, info);
+  } catch (const std::exception& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+  }
+  if (info.error) std::cerr << "crawlsim: " << *info.error << "\n";
+  if (code == kExitExpectation) {
+    std::cerr << "crawlsim: expectations failed:\n";
+    for (const auto& e : info.expectations)
+      if (!e.passed) std::cerr << "  FAILED " << e.text << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
+  }
+  int reached = 0, total = 0;
+  for (const auto& m : sim.controller().decision().marks()) total++, reached += m.reached ? 1 : 0;
+  const auto& met = sim.metrics();
+  std::cout << fmt::format("{}: {:.2f} s simulated in {:.2f} s (RTF {:.1f}), distance {:.3f} m, fell {}, marks {}/{} reached -> {}",
+                           cfg.name, sim.getTime(), info.wall_time_s, info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0,
+                           met.distance(), met.fell() ? fmt::format("at {:.2f} s", *met.fallTime()) : "no", reached, total,
+                           out.string())
+            << std::endl;
+  return code;
+}
+
+}  // namespace crawlsim

@@ -1,0 +1,43 @@
+// crawlsim: one executable, subcommands per CONTRACT.md.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "app/RunCommand.h"
+
+#ifndef CRAWLSIM_VERSION
+#define CRAWLSIM_VERSION "0.0.0"
+#endif
+
+int main(int argc, char** argv) {
+  using namespace crawlsim;
+  CLI::App app{"crawlsim: a Simbody iCub crawler driven by dynamical-system motor primitives, scripted in Lua"};
+  app.set_version_flag("--version", std::string("crawlsim ") + CRAWLSIM_VERSION);
+  app.require_subcommand(1);
+
+  RunRequest run;
+  double duration = 0;
+  std::uint64_t seed = 0;
+  std::string out;
+  auto* runCmd = app.add_subcommand("run", "Run a scenario headless, as fast as possible");
+  runCmd->add_option("scenario", run.scenario, "Scenario script (Lua 5.4)")->required();
+  auto* outOpt = runCmd->add_option("--out", out, "Output folder (default out/<scenario name>/)");
+  auto* durOpt = runCmd->add_option("--duration", duration, "Simulated seconds (overrides the scenario's)")
+                     ->check(CLI::Range(1e-3, 3600.0));
+  auto* seedOpt = runCmd->add_option("--seed", seed, "Random seed (overrides the scenario's)");
+  runCmd->add_flag("--quiet", run.quiet, "No progress line");
+  runCmd->add_flag("--viz", run.viz, "Show the 3D view (needs a display)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadInput;
+  }
+  if (runCmd->parsed()) {
+    if (*outOpt) run.out_dir = out;
+    if (*durOpt) run.duration = duration;
+    if (*seedOpt) run.seed = seed;
+    return runScenario(run);
+  }
+  return kExitBadInput;
+}

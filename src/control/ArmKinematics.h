@@ -1,0 +1,44 @@
+#pragma once
+// Forward and inverse kinematics of one arm (shoulder flexion + abduction, elbow), as
+// free functions over the model, Pinocchio style. Points are in the torso frame
+// (x toward the head, y left, z toward the back) and locate the hand's contact centre.
+#include <Eigen/Dense>
+#include <string>
+
+#include "control/Limb.h"
+#include "model/RobotModel.h"
+
+namespace crawlsim {
+
+struct ArmGeometry {
+  Eigen::Vector3d shoulder;  // shoulder centre in the torso frame
+  double upper = 0;          // shoulder to elbow
+  double lower = 0;          // elbow to hand contact centre
+  double side = 1;           // +1 left arm, -1 right arm (abduction moves the arm to +y*side)
+  double flex_min = 0, flex_max = 0, abd_min = 0, abd_max = 0, elbow_min = 0, elbow_max = 0;
+};
+
+struct ArmAngles {
+  double flex = 0, abd = 0, elbow = 0;
+};
+
+struct ArmIkResult {
+  bool reachable = false;
+  ArmAngles angles;
+  double distance = 0;      // shoulder to target
+  double excess = 0;        // how far outside the workspace / limits (m or rad), 0 if reachable
+  std::string reason;       // why unreachable ("too far", "limit: elbow", ...)
+};
+
+ArmGeometry calcArmGeometry(const RobotModel& model, Hand hand);
+
+// Hand contact centre in the torso frame.
+Eigen::Vector3d calcArmForwardKinematics(const ArmGeometry& arm, const ArmAngles& q);
+// d(hand)/d(flex, abd, elbow): 3x3, analytic.
+Eigen::Matrix3d calcArmJacobian(const ArmGeometry& arm, const ArmAngles& q);
+
+// Closed-form IK, made unique by a positive elbow angle. Never returns NaN: a target
+// out of reach or out of the joint ranges is reported with the reason.
+ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target);
+
+}  // namespace crawlsim

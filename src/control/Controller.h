@@ -1,0 +1,54 @@
+#pragma once
+// The motor layer plus the decision layer: joint target = rhythmic + discrete (paper
+// section II). Advanced in lock-step with the physics, one call per physics step.
+#include <array>
+
+#include "control/Cpg.h"
+#include "control/DecisionLayer.h"
+#include "control/DiscretePrimitive.h"
+#include "control/Parameters.h"
+#include "model/RobotModel.h"
+#include "physics/RobotSensors.h"
+
+namespace crawlsim {
+
+class Controller {
+ public:
+  Controller(const RobotModel& model, ControllerParams* params);
+
+  void reset(const CpgState& start);
+  // Integrates the primitives from t to t + h, then runs the decision layer on the
+  // sensors read at t + h.
+  void advance(double h, const RobotSensors& sensors);
+  // Joint set points for the current state (target rate by backward difference).
+  const JointCommand& getCommand() const { return command_; }
+
+  // Parts, for logs, tests and the scripting layer.
+  double calcRhythmicTarget(int joint) const;
+  double getDiscrete(int joint) const;  // 0 for joints without a discrete primitive
+  const CpgState& getCpgState() const { return cpg_state_; }
+  void setCpgState(const CpgState& s) { cpg_state_ = s; }
+  const Cpg& getCpg() const { return cpg_; }
+  double calcPhase(Limb l) const { return cpg_.calcPhase(cpg_state_, l); }
+  const DiscretePrimitive& getDiscretePrimitive(Hand h, LimbJoint j) const {
+    return discrete_[static_cast<int>(h)][static_cast<int>(j)];
+  }
+  DecisionLayer& decision() { return decision_; }
+  const DecisionLayer& decision() const { return decision_; }
+  const ControllerParams& params() const { return *params_; }
+  double getTime() const { return t_; }
+
+ private:
+  void calcCommand(double h);
+
+  const RobotModel& model_;
+  ControllerParams* params_;
+  Cpg cpg_;
+  CpgState cpg_state_{};
+  std::array<std::array<DiscretePrimitive, kJointsPerLimb>, 2> discrete_{};
+  DecisionLayer decision_;
+  JointCommand command_{};
+  double t_ = 0;
+};
+
+}  // namespace crawlsim

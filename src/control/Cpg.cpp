@@ -1,0 +1,97 @@
+#include "control/Cpg.h"
+
+#include <cmath>
+
+namespace crawlsim {
+
+double Cpg::calcK(const CpgState& s, Limb i) const {
+  const auto& p = *p_;
+  double yi = s[index(i)].y;
+  double yj = s[index(contralateral(i))].y;
+  return p.k_stance / ((std::exp(-p.b * yi) + 1.0) * (std::exp(-p.k * yj) + 1.0)) +
+         p.k_swing / (std::exp(p.b * yi) + 1.0);
+}
+
+double Cpg::calcAlpha(const CpgState& s, Limb i) const {
+  const auto& p = *p_;
+  double xi = s[index(i)].x;
+  return p.nu * (1.0 + p.beta * std::exp(-p.sigma * xi * xi));
+}
+
+CpgState Cpg::calcDerivative(const CpgState& s) const {
+  const auto& p = *p_;
+  CpgState d;
+  for (int n = 0; n < kNumLimbs; ++n) {
+    Limb i = limbAt(n);
+    double x = s[n].x, y = s[n].y;
+    double K = calcK(s, i);
+    double a = calcAlpha(s, i);
+    double yj = s[index(contralateral(i))].y;
+    double yl = s[index(diagonal(i))].y;
+    d[n].x = y;
+    d[n].y = a * y * (K * (p.mu * p.mu - x * x) - y * y) - K * x - p.c1 * yj + p.c2 * yl;
+  }
+  return d;
+}
+
+void Cpg::step(CpgState& s, double h) const {
+  auto axpy = [](const CpgState& a, const CpgState& d, double f) {
+    CpgState r;
+    for (int n = 0; n < kNumLimbs; ++n) r[n] = {a[n].x + f * d[n].x, a[n].y + f * d[n].y};
+    return r;
+  };
+  CpgState k1 = calcDerivative(s);
+  CpgState k2 = calcDerivative(axpy(s, k1, h / 2));
+  CpgState k3 = calcDerivative(axpy(s, k2, h / 2));
+  CpgState k4 = calcDerivative(axpy(s, k3, h));
+  for (int n = 0; n < kNumLimbs; ++n) {
+    s[n].x += h / 6 * (k1[n].x + 2 * k2[n].x + 2 * k3[n].x + k4[n].x);
+    s[n].y += h / 6 * (k1[n].y + 2 * k2[n].y + 2 * k3[n].y + k4[n].y);
+  }
+}
+
+double Cpg::calcPhase(const CpgState& s, Limb i) const {
+  // Scale y by the current angular rate so the orbit is close to a circle in both halves.
+  const auto& o = s[index(i)];
+  double w = std::sqrt(std::max(calcK(s, i), 1e-9));
+  double theta = std::atan2(o.y / w, -o.x);  // 0 at x = -mu, y = 0 (stance onset)
+  double phase = theta / (2 * M_PI);
+  if (phase < 0) phase += 1.0;
+  // atan2 puts stance (y > 0) in [0, 0.5) and swing in [0.5, 1).
+  return phase >= 1.0 ? 0.0 : phase;
+}
+
+Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, double horizon) const {
+  StanceOnset r;
+  CpgState s = s0;
+  double prevY = s[index(i)].y;
+  double prevX = s[index(i)].x;
+  for (double t = 0; t < horizon; t += h) {
+    step(s, h);
+    double y = s[index(i)].y;
+    if (prevY <= 0 && y > 0) {
+      // Linear interpolation of the crossing inside the last step.
+      double f = prevY / (prevY - y);
+      r.x = prevX + f * (s[index(i)].x - prevX);
+      r.time = t + f * h;
+      r.found = true;
+      return r;
+    }
+    prevY = y;
+    prevX = s[index(i)].x;
+  }
+  return r;
+}
+
+CpgState Cpg::trotStart(const CpgParams& p) {
+  // Diagonal pair (left arm, right leg) at stance onset x = -mu, the other pair at swing
+  // onset x = +mu: the trot's phase relation from the first step.
+  CpgState s;
+  s[index(Limb::LeftArm)] = {-p.mu, 0.0};
+  s[index(Limb::RightLeg)] = {-p.mu, 0.0};
+  s[index(Limb::RightArm)] = {p.mu, 0.0};
+  s[index(Limb::LeftLeg)] = {p.mu, 0.0};
+  return s;
+}
+
+}  // namespace crawlsim

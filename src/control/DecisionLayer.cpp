@@ -1,0 +1,223 @@
+#include "control/DecisionLayer.h"
+
+#include <cmath>
+
+namespace crawlsim {
+namespace {
+constexpr double kPredictStep = 0.002;   // s, CPG copy integrated to find stance onset
+constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
+}  // namespace
+
+DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* params)
+    : model_(model), p_(params) {
+  arms_[0] = calcArmGeometry(model, Hand::Left);
+  arms_[1] = calcArmGeometry(model, Hand::Right);
+
+  canStartReach = [this](const Context& ctx, Hand h) {
+    const double s = calcSwingProgress(ctx, h);
+    return s >= p_->decision.reach_window_start && s <= p_->decision.reach_window_end;
+  };
+  chooseHand = [](const Context& ctx, const Mark& m) {
+    if (m.hand) return *m.hand;
+    const auto& hp = ctx.sensors->hand_position;
+    const double dl = std::hypot(hp[0].x() - m.x, hp[0].y() - m.y);
+    const double dr = std::hypot(hp[1].x() - m.x, hp[1].y() - m.y);
+    return dl <= dr ? Hand::Left : Hand::Right;
+  };
+  isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
+    const ArmIkResult ik = solveArmIk(arm(h), calcMarkInTorso(ctx, m));
+    if (!ik.reachable) return false;
+    const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+    return std::hypot(land.x() - m.x, land.y() - m.y) <= p_->decision.reach_distance;
+  };
+  shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
+    if (p_->decision.hold_through_stance > 0.5) return calcSwingProgress(ctx, h) >= 0;
+    return task.contact_time >= p_->decision.touch_time;
+  };
+}
+
+void DecisionLayer::reset() {
+  tasks_ = {};
+  was_stance_ = {};
+  events_.clear();
+  for (auto& m : marks_) {
+    Mark fresh;
+    fresh.id = m.id, fresh.x = m.x, fresh.y = m.y, fresh.radius = m.radius, fresh.hand = m.hand;
+    m = fresh;
+  }
+}
+
+int DecisionLayer::addMark(const Mark& m) {
+  marks_.push_back(m);
+  return static_cast<int>(marks_.size()) - 1;
+}
+
+bool DecisionLayer::removeMark(const std::string& id) {
+  for (std::size_t i = 0; i < marks_.size(); ++i) {
+    if (marks_[i].id != id) continue;
+    for (auto& t : tasks_)
+      if (t.mark == static_cast<int>(i)) t = HandTask{};
+    marks_[i].active = false;
+    return true;
+  }
+  return false;
+}
+
+std::vector<ReachEvent> DecisionLayer::takeEvents() {
+  std::vector<ReachEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+void DecisionLayer::emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, double err, std::string detail) {
+  events_.push_back({k, t, m.id, h, err, std::move(detail)});
+}
+
+Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m) const {
+  const auto& s = *ctx.sensors;
+  const Eigen::Vector3d world(m.x, m.y, model_.contact.hand_radius - p_->decision.press_depth);
+  return s.torso_rotation.transpose() * (world - s.torso_position);
+}
+
+double DecisionLayer::calcSwingProgress(const Context& ctx, Hand h) const {
+  const double phase = ctx.cpg->calcPhase(*ctx.cpg_state, armOf(h));
+  return phase < 0.5 ? -1.0 : (phase - 0.5) / 0.5;
+}
+
+double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const {
+  const Limb limb = armOf(h);
+  const auto onset = ctx.cpg->predictStanceOnset(*ctx.cpg_state, limb, kPredictStep, kPredictHorizon);
+  const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
+  return model_.joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x;
+}
+
+Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h) const {
+  const Limb limb = armOf(h);
+  const auto& s = *ctx.sensors;
+  const auto onset = ctx.cpg->predictStanceOnset(*ctx.cpg_state, limb, kPredictStep, kPredictHorizon);
+  ArmAngles q{model_.joint(limb, LimbJoint::Flex).posture -
+                  p_->gait.arm_scale * (onset.found ? onset.x : -ctx.cpg->params().mu),
+              model_.joint(limb, LimbJoint::Abd).posture, model_.joint(limb, LimbJoint::Distal).posture};
+  Eigen::Vector3d w = s.torso_rotation * calcArmForwardKinematics(arm(h), q) + s.torso_position;
+  Eigen::Vector3d v = s.torso_velocity;
+  v.z() = 0;
+  return w + v * (onset.found ? onset.time : 0.0);
+}
+
+void DecisionLayer::startReach(const Context& ctx, Hand h, int mi) {
+  auto& task = tasks_[static_cast<int>(h)];
+  Mark& m = marks_[mi];
+  task = HandTask{};
+  task.mark = mi;
+  task.phase = TaskPhase::Swing;
+  task.next_update = ctx.t;
+  m.attempts++;
+  if (!m.reach_start_s) m.reach_start_s = ctx.t;
+  m.used_hand = h;
+  emit(ReachEvent::Kind::ReachStart, ctx.t, m, h);
+  updateGoal(ctx, h, false);
+}
+
+void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
+  auto& task = tasks_[static_cast<int>(h)];
+  const Mark& m = marks_[task.mark];
+  const ArmIkResult ik = solveArmIk(arm(h), calcMarkInTorso(ctx, m));
+  if (!ik.reachable) return;  // keep the last goal: the shoulder moves on, it may come back
+  const Limb limb = armOf(h);
+  // Flexion: the discrete part only adds what the rhythmic part lacks at stance onset
+  // (paper section IV, Fig. 6). When holding through stance, what it lacks now.
+  const double flexRhythmic = holding
+      ? model_.joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * (*ctx.cpg_state)[index(limb)].x
+      : predictRhythmicFlexAtStanceOnset(ctx, h);
+  task.goal.active = true;
+  task.goal.flex = ik.angles.flex - flexRhythmic;
+  task.goal.abd = ik.angles.abd - model_.joint(limb, LimbJoint::Abd).posture;
+  task.goal.elbow = ik.angles.elbow - model_.joint(limb, LimbJoint::Distal).posture;
+}
+
+void DecisionLayer::release(const Context& ctx, Hand h, const char* why) {
+  auto& task = tasks_[static_cast<int>(h)];
+  if (task.mark >= 0) emit(ReachEvent::Kind::Released, ctx.t, marks_[task.mark], h, 0, why);
+  task = HandTask{};
+}
+
+void DecisionLayer::update(const Context& ctx, double dt) {
+  const auto& s = *ctx.sensors;
+  for (int hi = 0; hi < 2; ++hi) {
+    const Hand h = static_cast<Hand>(hi);
+    auto& task = tasks_[hi];
+    const auto& contact = s.contact[hi];  // LeftHand, RightHand are sites 0, 1
+    const bool stance = Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
+    const bool swingStarted = was_stance_[hi] && !stance;
+    was_stance_[hi] = stance;
+
+    if (task.phase == TaskPhase::Idle) {
+      if (!canStartReach(ctx, h)) continue;
+      int best = -1;
+      double bestD = INFINITY;
+      for (std::size_t i = 0; i < marks_.size(); ++i) {
+        const Mark& m = marks_[i];
+        if (!m.active || m.reached) continue;
+        if (tasks_[1 - hi].mark == static_cast<int>(i)) continue;
+        if (chooseHand(ctx, m) != h) continue;
+        if (!isReachable(ctx, m, h)) continue;
+        const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
+        if (d < bestD) bestD = d, best = static_cast<int>(i);
+      }
+      if (best >= 0) startReach(ctx, h, best);
+      continue;
+    }
+
+    Mark& m = marks_[task.mark];
+    const double err = std::hypot(contact.point.x() - m.x, contact.point.y() - m.y);
+    switch (task.phase) {
+      case TaskPhase::Swing:
+        if (contact.touching && (stance || calcSwingProgress(ctx, h) > 0.5)) {
+          task.touched = true;
+          if (!m.touchdown_s) {
+            m.touchdown_s = ctx.t;
+            m.error_m = err;
+          }
+          emit(ReachEvent::Kind::Touchdown, ctx.t, m, h, err);
+          task.phase = TaskPhase::Contact;
+          task.contact_time = 0;
+          break;
+        }
+        if (stance && ctx.t >= task.next_update + 0.3) {  // landed nowhere near: give up
+          release(ctx, h, "no touchdown");
+          break;
+        }
+        if (ctx.t >= task.next_update) {
+          updateGoal(ctx, h, false);
+          task.next_update = ctx.t + p_->decision.update_dt;
+        }
+        break;
+      case TaskPhase::Contact:
+      case TaskPhase::Holding: {
+        const bool onMark = contact.touching && err <= m.radius;
+        task.contact_time = onMark ? task.contact_time + dt : 0.0;  // continuous contact
+        if (!m.reached && task.contact_time >= p_->decision.touch_time) {
+          m.reached = true;
+          m.active = false;  // never reached twice
+          m.reached_s = ctx.t;
+          emit(ReachEvent::Kind::Reached, ctx.t, m, h, err);
+          if (p_->decision.hold_through_stance > 0.5) task.phase = TaskPhase::Holding;
+        }
+        if (task.phase == TaskPhase::Holding && ctx.t >= task.next_update) {
+          updateGoal(ctx, h, true);
+          task.next_update = ctx.t + p_->decision.update_dt;
+        }
+        if (m.reached && shouldRelease(ctx, m, h, task)) {
+          release(ctx, h, m.reached ? "reached" : "released by rule");
+        } else if (swingStarted) {
+          release(ctx, h, m.reached ? "end of stance" : "swing began before the touch time");
+        }
+        break;
+      }
+      default:
+        break;
+    }
+  }
+}
+
+}  // namespace crawlsim

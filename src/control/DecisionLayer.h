@@ -1,0 +1,95 @@
+#pragma once
+// The decision layer (paper Fig. 2, section IV): switches the arms' discrete primitives on
+// and off. Each rule is a named member so a scenario can replace it (issue: scriptable
+// rules); the defaults are what the paper specifies.
+#include <array>
+#include <functional>
+#include <vector>
+
+#include "control/ArmKinematics.h"
+#include "control/Cpg.h"
+#include "control/Mark.h"
+#include "control/Parameters.h"
+#include "physics/RobotSensors.h"
+
+namespace crawlsim {
+
+// What the decision layer asks of one arm's three discrete primitives.
+struct ArmGoal {
+  bool active = false;
+  double flex = 0, abd = 0, elbow = 0;
+};
+
+class DecisionLayer {
+ public:
+  enum class TaskPhase { Idle, Swing, Contact, Holding };
+  struct HandTask {
+    int mark = -1;             // index in marks(), -1 when idle
+    TaskPhase phase = TaskPhase::Idle;
+    double contact_time = 0;
+    double next_update = 0;
+    bool touched = false;
+    ArmGoal goal;
+  };
+  // Everything the rules may look at.
+  struct Context {
+    double t = 0;
+    const RobotSensors* sensors = nullptr;
+    const CpgState* cpg_state = nullptr;
+    const Cpg* cpg = nullptr;
+  };
+
+  DecisionLayer(const RobotModel& model, const ControllerParams* params);
+
+  void reset();
+  int addMark(const Mark& m);
+  bool removeMark(const std::string& id);
+  std::vector<Mark>& marks() { return marks_; }
+  const std::vector<Mark>& marks() const { return marks_; }
+
+  // Runs the rules after the primitives advanced by dt to ctx.t.
+  void update(const Context& ctx, double dt);
+
+  const ArmGoal& getGoal(Hand h) const { return tasks_[static_cast<int>(h)].goal; }
+  const HandTask& getTask(Hand h) const { return tasks_[static_cast<int>(h)]; }
+  // Events since the last call.
+  std::vector<ReachEvent> takeEvents();
+
+  // --- The rules (replaceable). ---
+  // May a reach start now for this hand? Default: swing, inside the reach window.
+  std::function<bool(const Context&, Hand)> canStartReach;
+  // Which hand takes mark m? Default: the one the mark names, else the closest hand.
+  std::function<Hand(const Context&, const Mark&)> chooseHand;
+  // Is mark m reachable by hand h now? Default: IK solvable and within reach_distance of
+  // where the rhythmic movement alone would put the hand at the next stance onset.
+  std::function<bool(const Context&, const Mark&, Hand)> isReachable;
+  // Release the goal now? Default: after the touch time, or at swing when holding.
+  std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
+
+  // Shared computations, public for rules and tests.
+  // Torso-frame IK target of a mark (hand centre press_depth below the surface).
+  Eigen::Vector3d calcMarkInTorso(const Context& ctx, const Mark& m) const;
+  // World position of the hand at the next stance onset with the rhythmic movement alone.
+  Eigen::Vector3d predictNaturalLanding(const Context& ctx, Hand h) const;
+  // Swing progress 0..1 of an arm (negative in stance).
+  double calcSwingProgress(const Context& ctx, Hand h) const;
+  // Rhythmic shoulder flexion at the next stance onset.
+  double predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const;
+  const ArmGeometry& arm(Hand h) const { return arms_[static_cast<int>(h)]; }
+
+ private:
+  void startReach(const Context& ctx, Hand h, int markIndex);
+  void updateGoal(const Context& ctx, Hand h, bool holding);
+  void release(const Context& ctx, Hand h, const char* why);
+  void emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, double err = 0, std::string detail = {});
+
+  const RobotModel& model_;
+  const ControllerParams* p_;
+  std::array<ArmGeometry, 2> arms_;
+  std::array<HandTask, 2> tasks_;
+  std::array<bool, 2> was_stance_{};
+  std::vector<Mark> marks_;
+  std::vector<ReachEvent> events_;
+};
+
+}  // namespace crawlsim

@@ -1,0 +1,54 @@
+#pragma once
+// Tunable parameters of the controller, grouped as in the paper. Plain data: the
+// parameter registry (params/ParamRegistry.h) gives each a name, unit, range and help.
+namespace crawlsim {
+
+// Rhythmic primitive, eqs. 1-4. The paper prints no values; REFERENCE.md §1.1 gives a
+// starting point that we checked on the four coupled equations alone (tests/test_cpg.cpp).
+struct CpgParams {
+  double mu = 0.3;         // amplitude (rad): step length; ~±0.36 rad with couplings on
+  double k_stance = 27.4;  // stance stiffness: half-period pi/sqrt(k) ≈ 0.6 s
+  double k_swing = 80.6;   // swing stiffness: ≈ 0.35 s, kept fixed like infants' swing
+  double b = 20;           // sharpness of the stance/swing switch of K_i
+  double k = 20;           // sharpness of the slow-down while the contralateral limb swings
+  double nu = 0.3;         // energy damping (convergence speed to the limit cycle)
+  double beta = 5;         // extra damping near x = 0, shapes the trajectory
+  double sigma = 50;       // width of that extra damping
+  double c1 = 1;           // contralateral anti-phase coupling
+  double c2 = 1;           // diagonal in-phase coupling
+};
+
+// How the oscillators drive the joints and lift the hands (paper, section IV).
+struct GaitParams {
+  double arm_scale = 1.0;    // shoulder flexion = posture - arm_scale * x
+  double leg_scale = 1.0;    // hip flexion = posture - leg_scale * x
+  double elbow_lift = 0.5;   // rad added to the elbow at the start of swing
+  double abd_lift = 0.15;    // rad added to shoulder abduction at the start of swing
+  double lift_sharpness = 4; // 1/(rad/s): how fast the lift switches on when swing begins
+};
+
+// Discrete primitive, eq. 5.
+struct DiscreteParams {
+  double gamma = 20;       // 1/s: critically damped, 95 % of a step in ~4.7/gamma = 0.24 s
+  double max_delta = 0.6;  // rad: bound on |u - g| (the paper's speed warning)
+};
+
+// Decision layer, paper Fig. 2 and section IV.
+struct DecisionParams {
+  double reach_window_start = 0.15;  // swing progress (0..1) before which no reach starts
+  double reach_window_end = 0.85;    // ... and after which it is too late this swing
+  double touch_time = 0.5;           // s of continuous contact within the radius = reached
+  double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
+  double press_depth = 0.005;        // m: IK aims the hand this far below the surface
+  double update_dt = 0.005;          // s between IK goal updates
+  double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
+};
+
+struct ControllerParams {
+  CpgParams cpg;
+  GaitParams gait;
+  DiscreteParams discrete;
+  DecisionParams decision;
+};
+
+}  // namespace crawlsim

@@ -1,0 +1,63 @@
+#pragma once
+// The crawler's numbers as plain data: what models/*.lua describes. Immutable once loaded
+// (MuJoCo's mjModel habit); the Simbody system and the controller are built from it.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "control/Limb.h"
+
+namespace crawlsim {
+
+struct Vec3d {
+  double x = 0, y = 0, z = 0;
+};
+
+// One actuated joint: range, servo and posture, all in radians / N·m.
+struct JointSpec {
+  double min = 0, max = 0;      // joint-limit stops
+  double torque_limit = 0;      // servo saturation
+  double kp = 0, kd = 0;        // position servo gains (N·m/rad, N·m·s/rad)
+  double posture = 0;           // crawl posture (rhythmic offset for flexion joints)
+};
+
+// One rigid segment hanging from its proximal joint along -x of its body frame in the
+// zero pose (the iCub standing pose: limbs along the trunk, toward the feet).
+struct SegmentSpec {
+  double mass = 0;
+  double length = 0;            // proximal joint to distal joint (or to contact centre)
+  double radius = 0;            // for inertia and drawing
+  double com_fraction = 0.5;    // centre of mass along the segment
+};
+
+struct ContactSpec {
+  double stiffness = 0;          // N/m, linear normal spring
+  double dissipation = 0;        // N·s/m, normal damper (force clamped at >= 0)
+  double friction = 0;           // Coulomb coefficient
+  double transition_velocity = 0;  // m/s, slip speed below which friction is viscous
+  double hand_radius = 0, knee_radius = 0, foot_radius = 0;
+  double hand_offset = 0;        // elbow to hand contact centre, m
+  double foot_offset = 0;        // knee to foot contact centre, m
+};
+
+struct TorsoSpec {
+  double pelvis_mass = 0, trunk_mass = 0, head_mass = 0;
+  Vec3d pelvis_com, trunk_com, head_com;  // torso frame: x to head, y left, z back
+  double pelvis_radius = 0, trunk_radius = 0, head_radius = 0;  // contact (fall) spheres
+  double shoulder_height = 0, shoulder_lateral = 0;  // above torso base, to the side
+  double hip_depth = 0, hip_lateral = 0;             // below torso base, to the side
+};
+
+struct RobotModel {
+  std::string name;
+  std::string source_file;
+  TorsoSpec torso;
+  SegmentSpec upper_arm, forearm, thigh, shank;
+  ContactSpec contact;
+  std::array<JointSpec, kNumJoints> joints{};  // order of kJointNames
+
+  const JointSpec& joint(Limb l, LimbJoint j) const { return joints[jointIndex(l, j)]; }
+  double totalMass() const;
+};
+
+}  // namespace crawlsim

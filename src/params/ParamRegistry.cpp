@@ -1,0 +1,75 @@
+#include "params/ParamRegistry.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace crawlsim {
+
+#define CRAWLSIM_REF(path) [](ControllerParams& p) -> double& { return p.path; }
+
+const std::vector<ParamSpec>& paramRegistry() {
+  static const std::vector<ParamSpec> specs = {
+      {"cpg", "mu", "rad", 0.02, 0.8, "oscillator amplitude: step length (eq. 2)", CRAWLSIM_REF(cpg.mu)},
+      {"cpg", "k_stance", "1/s^2", 2, 400, "stance stiffness: stance lasts ~pi/sqrt(k_stance) (eq. 3)", CRAWLSIM_REF(cpg.k_stance)},
+      {"cpg", "k_swing", "1/s^2", 2, 400, "swing stiffness: swing lasts ~pi/sqrt(k_swing) (eq. 3)", CRAWLSIM_REF(cpg.k_swing)},
+      {"cpg", "b", "s/rad", 1, 200, "sharpness of the stance/swing switch of K (eq. 3)", CRAWLSIM_REF(cpg.b)},
+      {"cpg", "k", "s/rad", 1, 200, "sharpness of the slow-down while the contralateral limb swings (eq. 3)", CRAWLSIM_REF(cpg.k)},
+      {"cpg", "nu", "1", 0.01, 10, "energy damping toward the limit cycle (eq. 4)", CRAWLSIM_REF(cpg.nu)},
+      {"cpg", "beta", "1", 0, 50, "extra damping near x = 0 (eq. 4)", CRAWLSIM_REF(cpg.beta)},
+      {"cpg", "sigma", "1/rad^2", 0, 1000, "width of the extra damping (eq. 4)", CRAWLSIM_REF(cpg.sigma)},
+      {"cpg", "c1", "1/s", 0, 20, "contralateral anti-phase coupling (eq. 2)", CRAWLSIM_REF(cpg.c1)},
+      {"cpg", "c2", "1/s", 0, 20, "diagonal in-phase coupling (eq. 2)", CRAWLSIM_REF(cpg.c2)},
+      {"gait", "arm_scale", "1", 0, 3, "shoulder flexion = posture - arm_scale * x", CRAWLSIM_REF(gait.arm_scale)},
+      {"gait", "leg_scale", "1", 0, 3, "hip flexion = posture - leg_scale * x", CRAWLSIM_REF(gait.leg_scale)},
+      {"gait", "elbow_lift", "rad", 0, 1.5, "elbow flexion added at the start of swing", CRAWLSIM_REF(gait.elbow_lift)},
+      {"gait", "abd_lift", "rad", 0, 1.0, "shoulder abduction added at the start of swing", CRAWLSIM_REF(gait.abd_lift)},
+      {"gait", "lift_sharpness", "s/rad", 0.1, 100, "how fast the swing lift switches on", CRAWLSIM_REF(gait.lift_sharpness)},
+      {"discrete", "gamma", "1/s", 0.5, 200, "speed of the discrete primitive (eq. 5)", CRAWLSIM_REF(discrete.gamma)},
+      {"discrete", "max_delta", "rad", 0.01, 3, "bound on |u - g| (eq. 5's speed warning)", CRAWLSIM_REF(discrete.max_delta)},
+      {"decision", "reach_window_start", "1", 0, 1, "swing progress before which no reach starts", CRAWLSIM_REF(decision.reach_window_start)},
+      {"decision", "reach_window_end", "1", 0, 1, "swing progress after which no reach starts", CRAWLSIM_REF(decision.reach_window_end)},
+      {"decision", "touch_time", "s", 0.01, 5, "continuous contact on the mark that counts as reached", CRAWLSIM_REF(decision.touch_time)},
+      {"decision", "reach_distance", "m", 0, 0.5, "max distance from the natural landing to a reachable mark", CRAWLSIM_REF(decision.reach_distance)},
+      {"decision", "press_depth", "m", 0, 0.03, "IK aims the hand this far below the ground", CRAWLSIM_REF(decision.press_depth)},
+      {"decision", "update_dt", "s", 0.001, 0.5, "time between IK goal updates", CRAWLSIM_REF(decision.update_dt)},
+      {"decision", "hold_through_stance", "0/1", 0, 1, "1 keeps the hand on the mark through stance (Fig. 9)", CRAWLSIM_REF(decision.hold_through_stance), true},
+  };
+  return specs;
+}
+
+#undef CRAWLSIM_REF
+
+std::vector<std::string> paramGroups() { return {"cpg", "gait", "discrete", "decision"}; }
+
+const ParamSpec* findParam(std::string_view group, std::string_view name) {
+  for (const auto& s : paramRegistry())
+    if (s.group == group && s.name == name) return &s;
+  return nullptr;
+}
+
+std::vector<std::string> paramNames(std::string_view group) {
+  std::vector<std::string> out;
+  for (const auto& s : paramRegistry())
+    if (s.group == group) out.push_back(s.name);
+  return out;
+}
+
+std::string setParam(ControllerParams& p, const ParamSpec& spec, double value) {
+  std::ostringstream msg;
+  if (!std::isfinite(value)) {
+    msg << spec.fullName() << " must be a finite number in [" << spec.min << ", " << spec.max << "] " << spec.unit;
+    return msg.str();
+  }
+  if (value < spec.min || value > spec.max) {
+    msg << spec.fullName() << " = " << value << " is out of range [" << spec.min << ", " << spec.max << "] " << spec.unit;
+    return msg.str();
+  }
+  if (spec.integral && value != 0 && value != 1) {
+    msg << spec.fullName() << " must be 0 or 1 (or a boolean)";
+    return msg.str();
+  }
+  spec.ref(p) = value;
+  return {};
+}
+
+}  // namespace crawlsim

@@ -1,0 +1,301 @@
+#include "physics/CrawlerSystem.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "physics/CrawlerSystemImpl.h"
+
+using namespace SimTK;
+
+namespace crawlsim {
+namespace {
+
+Vec3 toVec3(const Vec3d& v) { return Vec3(v.x, v.y, v.z); }
+
+// Body frames are aligned with the torso in the zero pose; every segment points along
+// -x of its body frame from its proximal joint.
+Body::Rigid segmentBody(const SegmentSpec& s) {
+  const double half = 0.5 * s.length;
+  Vec3 com(-s.com_fraction * s.length, 0, 0);
+  Inertia aboutCom = s.mass * UnitInertia::cylinderAlongX(s.radius, half);
+  return Body::Rigid(MassProperties(s.mass, com, aboutCom.shiftFromMassCenter(com, s.mass)));
+}
+
+// Torso = pelvis + trunk + head welded (crawling uses no torso joints): each part an
+// ellipsoid around its centre of mass, sized from its contact radius.
+Body::Rigid torsoBody(const TorsoSpec& t) {
+  struct Part { double m; Vec3 c; double r; };
+  const Part parts[] = {{t.pelvis_mass, toVec3(t.pelvis_com), t.pelvis_radius},
+                        {t.trunk_mass, toVec3(t.trunk_com), t.trunk_radius},
+                        {t.head_mass, toVec3(t.head_com), t.head_radius}};
+  double m = 0;
+  Vec3 com(0);
+  for (const auto& p : parts) { m += p.m; com += p.m * p.c; }
+  com /= m;
+  Inertia aboutOrigin(0);
+  for (const auto& p : parts) {
+    // Wider (y) than deep (z): iCub's trunk is ~0.2 m wide, ~0.12 m deep.
+    Inertia ic = p.m * UnitInertia::ellipsoid(p.r, 1.3 * p.r, 0.8 * p.r);
+    aboutOrigin += ic.shiftFromMassCenter(p.c, p.m);
+  }
+  return Body::Rigid(MassProperties(m, com, aboutOrigin));
+}
+
+// Frame whose x axis is `x` and y axis is `y` (given in the parent frame).
+Rotation frameFromAxes(const Vec3& x, const Vec3& y) {
+  return Rotation(UnitVec3(x), XAxis, y, YAxis);
+}
+
+// --- Position servos: torque-limited PD toward the commanded angle and rate. ---
+class ServoForce : public Force::Custom::Implementation {
+ public:
+  explicit ServoForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
+  void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
+    for (int n = 0; n < kNumJoints; ++n) {
+      const auto& spec = sys_->model.joints[n];
+      const MobilizedBody& mb = sys_->jointBody(n);
+      const int k = sys_->jointCoordinate(n);
+      const double q = mb.getOneQ(s, MobilizerQIndex(k));
+      const double u = mb.getOneU(s, MobilizerUIndex(k));
+      double tau = spec.kp * (sys_->command.target[n] - q) + spec.kd * (sys_->command.target_rate[n] - u);
+      tau = std::clamp(tau, -spec.torque_limit, spec.torque_limit);
+      mb.applyOneMobilityForce(s, MobilizerUIndex(k), tau, mobility);
+    }
+  }
+  // Potential of the saturated spring (exact while the target is held), damping excluded.
+  Real calcPotentialEnergy(const State& s) const override {
+    Real pe = 0;
+    for (int n = 0; n < kNumJoints; ++n) {
+      const auto& spec = sys_->model.joints[n];
+      if (spec.kp <= 0) continue;
+      const MobilizedBody& mb = sys_->jointBody(n);
+      const double e = std::abs(sys_->command.target[n] - mb.getOneQ(s, MobilizerQIndex(sys_->jointCoordinate(n))));
+      const double eSat = spec.torque_limit / spec.kp;
+      pe += e <= eSat ? 0.5 * spec.kp * e * e : spec.torque_limit * e - 0.5 * spec.torque_limit * eSat;
+    }
+    return pe;
+  }
+
+ private:
+  const CrawlerSystem::Impl* sys_;
+};
+
+// --- Ground contact of every sphere. ---
+class GroundContactForce : public Force::Custom::Implementation {
+ public:
+  explicit GroundContactForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
+  void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&, Vector&) const override {
+    for (const auto& site : sys_->sites) {
+      SphereContact c = evalSphereContact(sys_->matter, s, site, sys_->model.contact);
+      if (!c.touching) continue;
+      const MobilizedBody& mb = sys_->matter.getMobilizedBody(site.body);
+      const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
+      mb.applyForceToBodyPoint(s, stationOnBody, c.force, bodyForces);
+    }
+  }
+  Real calcPotentialEnergy(const State& s) const override {
+    Real pe = 0;
+    for (const auto& site : sys_->sites) {
+      const Vec3 p = sys_->matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station);
+      const double depth = site.radius - p[2];
+      if (depth > 0) pe += 0.5 * sys_->model.contact.stiffness * depth * depth;
+    }
+    return pe;
+  }
+
+ private:
+  const CrawlerSystem::Impl* sys_;
+};
+
+}  // namespace
+
+SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const State& s,
+                                const SphereSite& site, const ContactSpec& spec) {
+  SphereContact c;
+  const MobilizedBody& mb = matter.getMobilizedBody(site.body);
+  const Transform& X_GB = mb.getBodyTransform(s);
+  const Vec3 centre = X_GB * site.station;
+  c.depth = site.radius - centre[2];
+  c.point = Vec3(centre[0], centre[1], 0);
+  if (c.depth <= 0) return c;
+  const SpatialVec& V = mb.getBodyVelocity(s);
+  const Vec3 v = V[1] + V[0] % (c.point - X_GB.p());  // velocity of the body point at contact
+  double fn = spec.stiffness * c.depth - spec.dissipation * v[2];
+  if (fn <= 0) return c;  // separating fast: no pulling
+  c.touching = true;
+  c.normal_force = fn;
+  const Vec3 vt(v[0], v[1], 0);
+  const double vs = spec.transition_velocity;
+  // Regularised Coulomb: |F_t| = mu fn |v_t| / sqrt(|v_t|^2 + vs^2), opposing slip.
+  const Vec3 ft = -(spec.friction * fn / std::sqrt(vt.normSqr() + vs * vs)) * vt;
+  c.force = ft + Vec3(0, 0, fn);
+  return c;
+}
+
+CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
+    : model(m), options(opt), matter(system), forces(system) {
+  Force::UniformGravity(forces, matter, Vec3(0, 0, -9.81));
+  const TorsoSpec& t = model.torso;
+  torso = MobilizedBody::Free(matter.Ground(), Transform(), torsoBody(t), Transform());
+
+  for (int n = 0; n < kNumLimbs; ++n) {
+    const Limb limb = limbAt(n);
+    const double side = isLeft(limb) ? 1.0 : -1.0;
+    const bool arm = isArm(limb);
+    const Vec3 root = arm ? Vec3(t.shoulder_height, side * t.shoulder_lateral, 0)
+                          : Vec3(-t.hip_depth, side * t.hip_lateral, 0);
+    // Universal: flexion about -y, then abduction about -z*side (away from the body).
+    const Rotation R_TF = frameFromAxes(Vec3(0, -1, 0), Vec3(0, 0, -side));
+    const SegmentSpec& prox = arm ? model.upper_arm : model.thigh;
+    const SegmentSpec& dist = arm ? model.forearm : model.shank;
+    proximal[n] = MobilizedBody::Universal(torso, Transform(R_TF, root), segmentBody(prox),
+                                           Transform(R_TF, Vec3(0)));
+    // Pin about z of its frame: elbow flexes about -y (forearm forward), knee about +y.
+    const Rotation R_PF = arm ? frameFromAxes(Vec3(1, 0, 0), Vec3(0, 0, 1))
+                              : frameFromAxes(Vec3(1, 0, 0), Vec3(0, 0, -1));
+    distal[n] = MobilizedBody::Pin(proximal[n], Transform(R_PF, Vec3(-prox.length, 0, 0)),
+                                   segmentBody(dist), Transform(R_PF, Vec3(0)));
+  }
+
+  // Contact spheres.
+  const ContactSpec& c = model.contact;
+  auto site = [&](ContactSite which, const MobilizedBody& body, Vec3 station, double r) {
+    sites[index(which)] = {body.getMobilizedBodyIndex(), station, r};
+  };
+  const int LA = index(Limb::LeftArm), RA = index(Limb::RightArm);
+  const int LL = index(Limb::LeftLeg), RL = index(Limb::RightLeg);
+  site(ContactSite::LeftHand, distal[LA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
+  site(ContactSite::RightHand, distal[RA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
+  site(ContactSite::LeftKnee, proximal[LL], Vec3(-model.thigh.length, 0, 0), c.knee_radius);
+  site(ContactSite::RightKnee, proximal[RL], Vec3(-model.thigh.length, 0, 0), c.knee_radius);
+  site(ContactSite::LeftFoot, distal[LL], Vec3(-c.foot_offset, 0, 0), c.foot_radius);
+  site(ContactSite::RightFoot, distal[RL], Vec3(-c.foot_offset, 0, 0), c.foot_radius);
+  site(ContactSite::Pelvis, torso, toVec3(t.pelvis_com), t.pelvis_radius);
+  site(ContactSite::Trunk, torso, toVec3(t.trunk_com), t.trunk_radius);
+  site(ContactSite::Head, torso, toVec3(t.head_com), t.head_radius);
+  site(ContactSite::LeftUpperArm, proximal[LA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
+  site(ContactSite::RightUpperArm, proximal[RA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
+
+  Force::Custom(forces, new ServoForce(this));
+  Force::Custom(forces, new GroundContactForce(this));
+  for (int n = 0; n < kNumJoints; ++n) {
+    const auto& spec = model.joints[n];
+    Force::MobilityLinearStop(forces, jointBody(n), MobilizerQIndex(jointCoordinate(n)),
+                              options.stop_stiffness, options.stop_dissipation, spec.min, spec.max);
+  }
+  for (int n = 0; n < kNumJoints; ++n) {
+    command.target[n] = model.joints[n].posture;
+    command.target_rate[n] = 0;
+  }
+  initial_command = command;
+  system.realizeTopology();
+  state = system.getDefaultState();
+}
+
+const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const {
+  const int limb = n / kJointsPerLimb, j = n % kJointsPerLimb;
+  return j == static_cast<int>(LimbJoint::Distal) ? distal[limb] : proximal[limb];
+}
+
+int CrawlerSystem::Impl::jointCoordinate(int n) const {
+  const int j = n % kJointsPerLimb;
+  return j == static_cast<int>(LimbJoint::Abd) ? 1 : 0;
+}
+
+CrawlerSystem::CrawlerSystem(const RobotModel& model, const PhysicsOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+CrawlerSystem::~CrawlerSystem() = default;
+
+void CrawlerSystem::initialize() {
+  Impl& I = *impl_;
+  State s = I.system.getDefaultState();
+  for (int n = 0; n < kNumJoints; ++n)
+    I.jointBody(n).setOneQ(s, MobilizerQIndex(I.jointCoordinate(n)), I.model.joints[n].posture);
+  // Pitch (nose up about -y) that puts the lowest hand and the lowest knee at one height.
+  auto lowest = [&](double pitch, ContactSite a) {
+    I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
+    I.system.realize(s, Stage::Position);
+    const auto& site = I.sites[index(a)];
+    return I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius;
+  };
+  auto mismatch = [&](double pitch) {
+    return lowest(pitch, ContactSite::LeftHand) - lowest(pitch, ContactSite::LeftKnee);
+  };
+  double lo = -0.8, hi = 0.8;
+  if (mismatch(lo) * mismatch(hi) > 0)
+    throw std::runtime_error(I.model.source_file + ": the crawl posture cannot put hands and knees on the ground together");
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (mismatch(lo) * mismatch(mid) <= 0 ? hi : lo) = mid;
+  }
+  const double pitch = 0.5 * (lo + hi);
+  I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
+  I.system.realize(s, Stage::Position);
+  double minZ = INFINITY;
+  for (const auto& site : I.sites)
+    minZ = std::min(minZ, I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius);
+  I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
+  s.setTime(0);
+  I.command = I.initial_command;
+  I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
+  I.integrator->setAllowInterpolation(false);
+  I.integrator->initialize(s);
+  I.state = I.integrator->getState();
+}
+
+void CrawlerSystem::setCommand(const JointCommand& command) { impl_->command = command; }
+
+void CrawlerSystem::step() {
+  Impl& I = *impl_;
+  const double t = I.integrator->getTime();
+  I.integrator->stepTo(t + I.options.step);
+}
+
+double CrawlerSystem::getTime() const { return impl_->integrator->getTime(); }
+
+void CrawlerSystem::readSensors(RobotSensors& out) const {
+  const Impl& I = *impl_;
+  const State& s = I.integrator->getState();
+  I.system.realize(s, Stage::Velocity);
+  out.time = s.getTime();
+  const Transform& X = I.torso.getBodyTransform(s);
+  for (int r = 0; r < 3; ++r) {
+    out.torso_position[r] = X.p()[r];
+    for (int c = 0; c < 3; ++c) out.torso_rotation(r, c) = X.R()[r][c];
+  }
+  const Vec3 v = I.torso.getBodyOriginVelocity(s);
+  out.torso_velocity = {v[0], v[1], v[2]};
+  for (int n = 0; n < kNumJoints; ++n) {
+    const auto& mb = I.jointBody(n);
+    const int k = I.jointCoordinate(n);
+    out.q[n] = mb.getOneQ(s, MobilizerQIndex(k));
+    out.qdot[n] = mb.getOneU(s, MobilizerUIndex(k));
+  }
+  for (int i = 0; i < kNumContactSites; ++i) {
+    SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact);
+    auto& r = out.contact[i];
+    r.touching = c.touching;
+    r.depth = c.depth;
+    r.normal_force = c.normal_force;
+    r.point = {c.point[0], c.point[1], 0};
+  }
+  for (int h = 0; h < 2; ++h) {
+    const auto& site = I.sites[h];  // LeftHand, RightHand come first
+    const Vec3 p = I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station);
+    out.hand_position[h] = {p[0], p[1], p[2]};
+  }
+}
+
+const JointCommand& CrawlerSystem::getInitialCommand() const { return impl_->initial_command; }
+
+double CrawlerSystem::calcEnergy() const {
+  const State& s = impl_->integrator->getState();
+  impl_->system.realize(s, Stage::Dynamics);
+  return impl_->system.calcEnergy(s);
+}
+
+int CrawlerSystem::getNumMobilities() const { return impl_->integrator->getState().getNU(); }
+const RobotModel& CrawlerSystem::getModel() const { return impl_->model; }
+const PhysicsOptions& CrawlerSystem::getOptions() const { return impl_->options; }
+
+}  // namespace crawlsim

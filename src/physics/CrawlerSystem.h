@@ -1,0 +1,58 @@
+#pragma once
+// The Simbody multibody crawler: owns the MultibodySystem, its forces (servos, joint stops,
+// ground contact) and the fixed-step integrator. Simbody stays behind this pimpl so that
+// the rest of crawlsim compiles without its headers.
+#include <memory>
+#include <string>
+
+#include "model/RobotModel.h"
+#include "physics/RobotSensors.h"
+
+namespace crawlsim {
+
+struct PhysicsOptions {
+  double step = 0.001;            // s, fixed step of the semi-explicit Euler integrator
+  double stop_stiffness = 300;    // N·m/rad, joint-limit stops
+  double stop_dissipation = 1.0;  // s/rad, Hunt-Crossley dissipation of the stops
+  double start_clearance = 0.002; // m between the lowest contact sphere and the ground at t=0
+};
+
+class CrawlerSystem {
+ public:
+  CrawlerSystem(const RobotModel& model, const PhysicsOptions& options);
+  ~CrawlerSystem();
+  CrawlerSystem(const CrawlerSystem&) = delete;
+  CrawlerSystem& operator=(const CrawlerSystem&) = delete;
+
+  // Puts the robot in its crawl posture, torso pitched so that hands and knees are level,
+  // `start_clearance` above the ground, at rest, at t = 0.
+  void initialize();
+
+  // The servo set points used from now on (held over the next steps).
+  void setCommand(const JointCommand& command);
+
+  // One integrator step of options().step. Throws std::runtime_error if Simbody fails.
+  void step();
+
+  double getTime() const;
+  // Reads the current state (realized to Velocity) into `out`.
+  void readSensors(RobotSensors& out) const;
+  // The posture angles the robot started from.
+  const JointCommand& getInitialCommand() const;
+
+  // Total mechanical energy (kinetic + gravity + contact springs), for tests.
+  double calcEnergy() const;
+  int getNumMobilities() const;
+
+  const RobotModel& getModel() const;
+  const PhysicsOptions& getOptions() const;
+
+  // Gives the visualizer (or a test) access to the Simbody objects without the headers.
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace crawlsim

@@ -1,0 +1,51 @@
+#pragma once
+// Simbody side of CrawlerSystem: include only from physics/*.cpp and viz code.
+#include <Simbody.h>
+
+#include <array>
+#include <vector>
+
+#include "physics/CrawlerSystem.h"
+
+namespace crawlsim {
+
+// A contact sphere fixed on a body.
+struct SphereSite {
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Vec3 station;  // centre in the body frame
+  double radius = 0;
+};
+
+// Sphere against the ground plane z = 0: linear spring-damper normal force clamped at
+// zero, regularised Coulomb friction. One function used by the force and the sensors.
+struct SphereContact {
+  bool touching = false;
+  double depth = 0, normal_force = 0;
+  SimTK::Vec3 point{0}, force{0};  // point on the ground plane; total force on the sphere
+};
+SphereContact evalSphereContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
+                                const SphereSite& site, const ContactSpec& spec);
+
+struct CrawlerSystem::Impl {
+  explicit Impl(const RobotModel& model, const PhysicsOptions& opt);
+
+  RobotModel model;
+  PhysicsOptions options;
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter;
+  SimTK::GeneralForceSubsystem forces;
+  SimTK::MobilizedBody::Free torso;
+  std::array<SimTK::MobilizedBody, kNumLimbs> proximal;  // upper arms, thighs
+  std::array<SimTK::MobilizedBody, kNumLimbs> distal;    // forearms, shanks
+  std::array<SphereSite, kNumContactSites> sites;
+  JointCommand command;  // read by the servo force during each step
+  JointCommand initial_command;
+  SimTK::State state;
+  std::unique_ptr<SimTK::SemiExplicitEulerIntegrator> integrator;
+
+  // Mobilized body and coordinate of actuated joint n.
+  const SimTK::MobilizedBody& jointBody(int n) const;
+  int jointCoordinate(int n) const;
+};
+
+}  // namespace crawlsim

@@ -1,0 +1,33 @@
+#pragma once
+// What the physics reports to the controller and the logs after each step.
+#include <Eigen/Dense>
+#include <array>
+
+#include "control/Limb.h"
+#include "physics/ContactSite.h"
+
+namespace crawlsim {
+
+struct ContactReading {
+  bool touching = false;
+  double depth = 0;          // m of penetration (> 0 when touching)
+  double normal_force = 0;   // N
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // lowest point of the sphere, ground frame
+};
+
+struct RobotSensors {
+  double time = 0;
+  Eigen::Vector3d torso_position = Eigen::Vector3d::Zero();  // torso frame origin, ground frame
+  Eigen::Matrix3d torso_rotation = Eigen::Matrix3d::Identity();  // R_GT
+  Eigen::Vector3d torso_velocity = Eigen::Vector3d::Zero();
+  std::array<double, kNumJoints> q{}, qdot{};
+  std::array<ContactReading, kNumContactSites> contact{};
+  std::array<Eigen::Vector3d, 2> hand_position{};  // hand contact centres, ground frame
+};
+
+// Servo set points, one per actuated joint (order of kJointNames).
+struct JointCommand {
+  std::array<double, kNumJoints> target{}, target_rate{};
+};
+
+}  // namespace crawlsim

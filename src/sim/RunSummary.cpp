@@ -1,0 +1,61 @@
+#include "sim/RunSummary.h"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "sim/Simulation.h"
+
+namespace crawlsim {
+
+void writeRunSummary(const std::string& path, const Simulation& sim, const RunSummaryInfo& info) {
+  using nlohmann::ordered_json;
+  const auto& m = sim.metrics();
+  ordered_json j;
+  j["scenario"] = info.scenario;
+  j["seed"] = info.seed;
+  j["sim_time_s"] = sim.getTime();
+  j["wall_time_s"] = info.wall_time_s;
+  j["real_time_factor"] = info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0;
+  j["fell"] = m.fell();
+  j["fall_time_s"] = m.fallTime() ? ordered_json(*m.fallTime()) : ordered_json(nullptr);
+  if (m.fell()) j["fall_reason"] = m.fallReason();
+  j["distance_m"] = m.distance();
+  j["mean_speed_mps"] = sim.getTime() > 0 ? m.distance() / sim.getTime() : 0.0;
+  j["heading_change_deg"] = m.headingChangeDeg();
+  ordered_json duty;
+  for (int l = 0; l < kNumLimbs; ++l) duty[std::string(kLimbNames[l])] = m.dutyFactor(l);
+  j["duty_factor"] = duty;
+  ordered_json tds = ordered_json::array();
+  for (const auto& td : m.touchdowns()) tds.push_back({{"limb", td.limb}, {"t", td.t}, {"x", td.x}, {"y", td.y}});
+  j["touchdowns"] = tds;
+  ordered_json marks = ordered_json::array();
+  for (const auto& mk : sim.controller().decision().marks()) {
+    auto opt = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
+    marks.push_back({{"id", mk.id},
+                     {"x", mk.x},
+                     {"y", mk.y},
+                     {"reached", mk.reached},
+                     {"hand", mk.used_hand ? ordered_json(std::string(handName(*mk.used_hand))) : ordered_json(nullptr)},
+                     {"reach_start_s", opt(mk.reach_start_s)},
+                     {"touchdown_s", opt(mk.touchdown_s)},
+                     {"error_m", opt(mk.error_m)},
+                     {"reached_s", opt(mk.reached_s)},
+                     {"attempts", mk.attempts}});
+  }
+  j["marks"] = marks;
+  ordered_json ex = ordered_json::array();
+  for (const auto& e : info.expectations) {
+    ordered_json item = {{"text", e.text}, {"passed", e.passed}};
+    if (!e.detail.empty()) item["detail"] = e.detail;
+    ex.push_back(item);
+  }
+  j["expectations"] = ex;
+  j["exit_code"] = info.exit_code;
+  j["error"] = info.error ? ordered_json(*info.error) : ordered_json(nullptr);
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace crawlsim

@@ -1,0 +1,29 @@
+#pragma once
+// summary.json: the keys of CONTRACT.md, written at the end of every run that got past
+// loading (also after exit 1 or 3).
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace crawlsim {
+
+class Simulation;
+
+struct Expectation {
+  std::string text;
+  bool passed = false;
+  std::string detail;
+};
+
+struct RunSummaryInfo {
+  std::string scenario;
+  unsigned long long seed = 0;
+  double wall_time_s = 0;
+  std::optional<std::string> error;    // set when the run ended in exit 2 or 3
+  int exit_code = 0;
+  std::vector<Expectation> expectations;
+};
+
+void writeRunSummary(const std::string& path, const Simulation& sim, const RunSummaryInfo& info);
+
+}  // namespace crawlsim

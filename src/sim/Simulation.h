@@ -1,0 +1,56 @@
+#pragma once
+// One run's data (MuJoCo's mjData habit): the physics, the controller and the metrics,
+// advanced together one fixed step at a time. The model and parameters live outside.
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "control/Controller.h"
+#include "physics/CrawlerSystem.h"
+#include "sim/GaitMetrics.h"
+
+namespace crawlsim {
+
+// The simulation cannot go on (NaN, blow-up, Simbody failure). what() says when and why.
+class SimulationDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Simulation {
+ public:
+  Simulation(const RobotModel& model, ControllerParams* params, const PhysicsOptions& physics);
+
+  // Back to t = 0: crawl posture, CPG at the trot start, marks pending.
+  void initialize();
+  // One physics step and one controller step. Throws SimulationDiverged.
+  void step();
+
+  double getTime() const { return sensors_.time; }
+  double getStepSize() const { return physics_.getOptions().step; }
+  const RobotSensors& getSensors() const { return sensors_; }
+  Controller& controller() { return controller_; }
+  const Controller& controller() const { return controller_; }
+  CrawlerSystem& physics() { return physics_; }
+  const GaitMetrics& metrics() const { return metrics_; }
+  const RobotModel& model() const { return model_; }
+
+  // Wall-clock split of the last steps, for the benchmark (never in logs or tests).
+  struct Timing {
+    double dynamics_s = 0, controller_s = 0;
+    long steps = 0;
+  };
+  const Timing& timing() const { return timing_; }
+
+ private:
+  void checkSanity() const;
+
+  const RobotModel& model_;
+  CrawlerSystem physics_;
+  Controller controller_;
+  RobotSensors sensors_;
+  GaitMetrics metrics_;
+  Timing timing_;
+};
+
+}  // namespace crawlsim

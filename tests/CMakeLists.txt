@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB CRAWLSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(crawlsim_tests ${CRAWLSIM_TEST_SOURCES})
+target_link_libraries(crawlsim_tests PRIVATE crawlsim_core GTest::gtest GTest::gtest_main)
+target_compile_options(crawlsim_tests PRIVATE ${CRAWLSIM_WARNINGS})
+target_compile_definitions(crawlsim_tests PRIVATE CRAWLSIM_EXE="$<TARGET_FILE:crawlsim>")
+add_dependencies(crawlsim_tests crawlsim)
+gtest_discover_tests(crawlsim_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600)
