@@ -45,6 +45,10 @@ return {
     -- [C] ~0.5 of critical damping for a quarter of the robot's mass on that spring.
     dissipation = 300,
     friction = 0.995,            -- [W] Coulomb coefficient of the Webots world
+    -- [C] The paper holds the knee fixed, so the swinging knee pad slides along the
+    -- ground; at 0.995 it dragged under load and the hands slipped twice as much (20 s
+    -- crawl: 6.6 vs 1.4 cm per stance on the right hand). Padded knees slide: 0.5.
+    knee_friction = 0.5,
     -- [C] below 5 cm/s slip the friction is viscous (regularised Coulomb); smaller values
     -- need smaller steps (SIMBODY_NOTES.md), larger ones let the hands creep.
     transition_velocity = 0.05,

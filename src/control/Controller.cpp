@@ -33,7 +33,7 @@ double Controller::calcRhythmicTarget(int n) const {
   // on in swing (sigmoid of -y), fading as x travels from +mu to -mu.
   const double mu = std::max(params_->cpg.mu, 1e-6);
   const double on = 1.0 / (1.0 + std::exp(g.lift_sharpness * osc.y));
-  const double fade = std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0);
+  const double fade = std::pow(std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0), g.lift_shape);
   const double lift = on * fade;
   return posture + lift * (j == LimbJoint::Distal ? g.elbow_lift : g.abd_lift);
 }

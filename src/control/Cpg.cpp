@@ -84,13 +84,14 @@ Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, d
 }
 
 CpgState Cpg::trotStart(const CpgParams& p) {
-  // Diagonal pair (left arm, right leg) at stance onset x = -mu, the other pair at swing
-  // onset x = +mu: the trot's phase relation from the first step.
+  // On the trot orbit at x = 0, so every flexion target starts at its posture: the
+  // diagonal pair (left arm, right leg) in mid-stance, the other pair in mid-swing.
   CpgState s;
-  s[index(Limb::LeftArm)] = {-p.mu, 0.0};
-  s[index(Limb::RightLeg)] = {-p.mu, 0.0};
-  s[index(Limb::RightArm)] = {p.mu, 0.0};
-  s[index(Limb::LeftLeg)] = {p.mu, 0.0};
+  const double yStance = p.mu * std::sqrt(p.k_stance), ySwing = -p.mu * std::sqrt(p.k_swing);
+  s[index(Limb::LeftArm)] = {0.0, yStance};
+  s[index(Limb::RightLeg)] = {0.0, yStance};
+  s[index(Limb::RightArm)] = {0.0, ySwing};
+  s[index(Limb::LeftLeg)] = {0.0, ySwing};
   return s;
 }
 

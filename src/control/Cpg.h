@@ -38,7 +38,8 @@ class Cpg {
   };
   StanceOnset predictStanceOnset(const CpgState& s, Limb i, double h, double horizon) const;
 
-  // The default start: on the trot orbit, left arm and right leg at the start of stance.
+  // The default start: on the trot orbit at x = 0 (targets at posture), left arm and
+  // right leg in mid-stance, the others in mid-swing.
   static CpgState trotStart(const CpgParams& p);
 
   const CpgParams& params() const { return *p_; }

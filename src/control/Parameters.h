@@ -22,9 +22,15 @@ struct CpgParams {
 struct GaitParams {
   double arm_scale = 1.0;    // shoulder flexion = posture - arm_scale * x
   double leg_scale = 1.0;    // hip flexion = posture - leg_scale * x
-  double elbow_lift = 0.5;   // rad added to the elbow at the start of swing
-  double abd_lift = 0.15;    // rad added to shoulder abduction at the start of swing
-  double lift_sharpness = 4; // 1/(rad/s): how fast the lift switches on when swing begins
+  // Swing lift, measured on the Simbody crawler (10-20 s runs of scenarios/crawl.lua):
+  // with 0.5 rad the hand stayed loaded in swing (41 N mean) and slid; 1.2 rad lifts it
+  // clear (EPFL's robot used +0.4 rad on a 3x slower gait).
+  double elbow_lift = 1.2;    // rad added to the elbow at the start of swing
+  double abd_lift = 0.2;      // rad added to shoulder abduction (EPFL: ~+0.2 rad)
+  double lift_sharpness = 20; // s/rad: the lift switches on with swing (like b of eq. 3)
+  // A linear fade let the hand touch mid-swing and bounce (2 contacts a step); 0.4 keeps
+  // it up until late swing: one clean contact a step, 1.5 cm of slip per stance.
+  double lift_shape = 0.4;    // exponent of the fade: < 1 keeps the hand up longer
 };
 
 // Discrete primitive, eq. 5.

@@ -90,6 +90,7 @@ RobotModel loadRobotModel(const std::string& path) {
       c.stiffness = t.number("stiffness");
       c.dissipation = t.number("dissipation");
       c.friction = t.number("friction");
+      c.knee_friction = t.number("knee_friction", c.friction);
       c.transition_velocity = t.number("transition_velocity");
       c.hand_radius = t.number("hand_radius");
       c.knee_radius = t.number("knee_radius");
@@ -142,6 +143,7 @@ void validateRobotModel(const RobotModel& m) {
   positive(c.stiffness, "contact.stiffness");
   require(c.dissipation >= 0, w, "contact.dissipation", "must be >= 0");
   require(c.friction >= 0 && c.friction <= 5, w, "contact.friction", "must be in [0, 5]");
+  require(c.knee_friction >= 0 && c.knee_friction <= 5, w, "contact.knee_friction", "must be in [0, 5]");
   positive(c.transition_velocity, "contact.transition_velocity");
   positive(c.hand_radius, "contact.hand_radius");
   positive(c.knee_radius, "contact.knee_radius");

@@ -33,7 +33,8 @@ struct SegmentSpec {
 struct ContactSpec {
   double stiffness = 0;          // N/m, linear normal spring
   double dissipation = 0;        // N·s/m, normal damper (force clamped at >= 0)
-  double friction = 0;           // Coulomb coefficient
+  double friction = 0;           // Coulomb coefficient (hands, feet, body)
+  double knee_friction = 0;      // Coulomb coefficient of the knee pads
   double transition_velocity = 0;  // m/s, slip speed below which friction is viscous
   double hand_radius = 0, knee_radius = 0, foot_radius = 0;
   double hand_offset = 0;        // elbow to hand contact centre, m

@@ -24,6 +24,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"gait", "elbow_lift", "rad", 0, 1.5, "elbow flexion added at the start of swing", CRAWLSIM_REF(gait.elbow_lift)},
       {"gait", "abd_lift", "rad", 0, 1.0, "shoulder abduction added at the start of swing", CRAWLSIM_REF(gait.abd_lift)},
       {"gait", "lift_sharpness", "s/rad", 0.1, 100, "how fast the swing lift switches on", CRAWLSIM_REF(gait.lift_sharpness)},
+      {"gait", "lift_shape", "1", 0.1, 5, "exponent of the swing lift's fade (< 1: hand up longer)", CRAWLSIM_REF(gait.lift_shape)},
       {"discrete", "gamma", "1/s", 0.5, 200, "speed of the discrete primitive (eq. 5)", CRAWLSIM_REF(discrete.gamma)},
       {"discrete", "max_delta", "rad", 0.01, 3, "bound on |u - g| (eq. 5's speed warning)", CRAWLSIM_REF(discrete.max_delta)},
       {"decision", "reach_window_start", "1", 0, 1, "swing progress before which no reach starts", CRAWLSIM_REF(decision.reach_window_start)},

@@ -120,14 +120,13 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
   if (c.depth <= 0) return c;
   const SpatialVec& V = mb.getBodyVelocity(s);
   const Vec3 v = V[1] + V[0] % (c.point - X_GB.p());  // velocity of the body point at contact
-  double fn = spec.stiffness * c.depth - spec.dissipation * v[2];
-  if (fn <= 0) return c;  // separating fast: no pulling
-  c.touching = true;
+  c.touching = true;  // geometric contact, even while separating faster than the spring
+  const double fn = std::max(0.0, spec.stiffness * c.depth - spec.dissipation * v[2]);  // never pulls
   c.normal_force = fn;
   const Vec3 vt(v[0], v[1], 0);
   const double vs = spec.transition_velocity;
   // Regularised Coulomb: |F_t| = mu fn |v_t| / sqrt(|v_t|^2 + vs^2), opposing slip.
-  const Vec3 ft = -(spec.friction * fn / std::sqrt(vt.normSqr() + vs * vs)) * vt;
+  const Vec3 ft = -(site.friction * fn / std::sqrt(vt.normSqr() + vs * vs)) * vt;
   c.force = ft + Vec3(0, 0, fn);
   return c;
 }
@@ -160,7 +159,8 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   // Contact spheres.
   const ContactSpec& c = model.contact;
   auto site = [&](ContactSite which, const MobilizedBody& body, Vec3 station, double r) {
-    sites[index(which)] = {body.getMobilizedBodyIndex(), station, r};
+    const bool knee = which == ContactSite::LeftKnee || which == ContactSite::RightKnee;
+    sites[index(which)] = {body.getMobilizedBodyIndex(), station, r, knee ? c.knee_friction : c.friction};
   };
   const int LA = index(Limb::LeftArm), RA = index(Limb::RightArm);
   const int LL = index(Limb::LeftLeg), RL = index(Limb::RightLeg);
@@ -240,6 +240,7 @@ void CrawlerSystem::initialize() {
   I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
   I.integrator->setAllowInterpolation(false);
   I.integrator->initialize(s);
+  I.steps = 0;
   I.state = I.integrator->getState();
 }
 
@@ -247,8 +248,8 @@ void CrawlerSystem::setCommand(const JointCommand& command) { impl_->command = c
 
 void CrawlerSystem::step() {
   Impl& I = *impl_;
-  const double t = I.integrator->getTime();
-  I.integrator->stepTo(t + I.options.step);
+  ++I.steps;
+  I.integrator->stepTo(static_cast<double>(I.steps) * I.options.step);
 }
 
 double CrawlerSystem::getTime() const { return impl_->integrator->getTime(); }

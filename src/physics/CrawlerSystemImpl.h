@@ -14,6 +14,7 @@ struct SphereSite {
   SimTK::MobilizedBodyIndex body;
   SimTK::Vec3 station;  // centre in the body frame
   double radius = 0;
+  double friction = 0;  // Coulomb coefficient against the ground
 };
 
 // Sphere against the ground plane z = 0: linear spring-damper normal force clamped at
@@ -41,6 +42,7 @@ struct CrawlerSystem::Impl {
   JointCommand command;  // read by the servo force during each step
   JointCommand initial_command;
   SimTK::State state;
+  long steps = 0;  // steps since initialize(): time = steps * step, no drift
   std::unique_ptr<SimTK::SemiExplicitEulerIntegrator> integrator;
 
   // Mobilized body and coordinate of actuated joint n.

@@ -28,6 +28,9 @@ std::vector<std::string> TrajectoryLog::columnNames() {
     c.push_back(std::string(j) + "_discrete");
   }
   for (auto s : kLoggedSites) c.push_back(std::string(kContactSiteNames[index(s)]) + "_contact");
+  for (auto s : kLoggedSites) c.push_back(std::string(kContactSiteNames[index(s)]) + "_force");
+  for (auto h : {"left_hand", "right_hand"})
+    for (auto a : {"_x", "_y", "_z"}) c.push_back(std::string(h) + a);
   return c;
 }
 
@@ -64,6 +67,8 @@ void TrajectoryLog::append(const Simulation& sim) {
     fmt::format_to(out, ",{:.6f},{:.6f},{:.6f},{:.6f}", cmd.target[n], s.q[n], ctl.calcRhythmicTarget(n),
                    ctl.getDiscrete(n));
   for (auto site : kLoggedSites) fmt::format_to(out, ",{}", s.contact[index(site)].touching ? 1 : 0);
+  for (auto site : kLoggedSites) fmt::format_to(out, ",{:.3f}", s.contact[index(site)].normal_force);
+  for (const auto& p : s.hand_position) fmt::format_to(out, ",{:.6f},{:.6f},{:.6f}", p.x(), p.y(), p.z());
   buffer_ += '\n';
   if (buffer_.size() > kFlushBytes) flush();
 }
