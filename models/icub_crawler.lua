@@ -66,11 +66,11 @@ return {
     shoulder_flex = { min_deg = -9.7, max_deg = 99.7, torque_limit = 34,
                       kp = 120, kd = 2.0,
                       -- [E] shoulder pitch -69..-80 on the real robot: the arm near vertical
-                      posture_deg = 70 },
+                      posture_deg = 66 },
     shoulder_abd  = { min_deg = 0.0, max_deg = 160.8, torque_limit = 40,
                       kp = 80, kd = 1.5, posture_deg = 8 },   -- [C] hands under the shoulders
     elbow         = { min_deg = 5.5, max_deg = 106, torque_limit = 20,
-                      kp = 60, kd = 1.0, posture_deg = 15 },  -- [E] 21..24 on the robot
+                      kp = 60, kd = 1.0, posture_deg = 25 },  -- [E] 21..24 on the robot; [C] 25 keeps reach reserve
     hip_flex      = { min_deg = -44, max_deg = 132, torque_limit = 50,
                       kp = 150, kd = 2.0, posture_deg = 72 }, -- [E] hip pitch 60..84
     hip_abd       = { min_deg = -25, max_deg = 119, torque_limit = 50,

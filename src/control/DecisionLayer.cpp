@@ -6,6 +6,7 @@ namespace crawlsim {
 namespace {
 constexpr double kPredictStep = 0.002;   // s, CPG copy integrated to find stance onset
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
+constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
 }  // namespace
 
 DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* params)
@@ -25,10 +26,12 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     return dl <= dr ? Hand::Left : Hand::Right;
   };
   isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
-    const ArmIkResult ik = solveArmIk(arm(h), calcMarkInTorso(ctx, m));
-    if (!ik.reachable) return false;
+    const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h));
     const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-    return std::hypot(land.x() - m.x, land.y() - m.y) <= p_->decision.reach_distance;
+    const Eigen::Vector2d bias = landing_bias_[static_cast<int>(h)];
+    if (getenv("CRAWLSIM_DEBUG")) fprintf(stderr, "t=%.3f ik=%d %s d=%.3f excess=%.3f q=(%.2f %.2f %.2f) land=(%.3f %.3f) bias=(%.3f %.3f)\n", ctx.t, ik.reachable, ik.reason.c_str(), ik.distance, ik.excess, ik.angles.flex, ik.angles.abd, ik.angles.elbow, land.x(), land.y(), bias.x(), bias.y());
+    if (!ik.reachable) return false;
+    return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= p_->decision.reach_distance;
   };
   shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
     if (p_->decision.hold_through_stance > 0.5) return calcSwingProgress(ctx, h) >= 0;
@@ -39,6 +42,12 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
 void DecisionLayer::reset() {
   tasks_ = {};
   was_stance_ = {};
+  velocity_avg_.setZero();
+  landing_bias_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  pending_prediction_ = {};
+  hand_down_ = {};
+  calibrated_steps_ = {};
+  onset_cache_t_ = {-1, -1};
   events_.clear();
   for (auto& m : marks_) {
     Mark fresh;
@@ -73,10 +82,52 @@ void DecisionLayer::emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, do
   events_.push_back({k, t, m.id, h, err, std::move(detail)});
 }
 
-Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m) const {
+Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted) const {
   const auto& s = *ctx.sensors;
-  const Eigen::Vector3d world(m.x, m.y, model_.contact.hand_radius - p_->decision.press_depth);
-  return s.torso_rotation.transpose() * (world - s.torso_position);
+  if (!predicted) {  // hand on the ground now (holding through stance)
+    const Eigen::Vector3d world(m.x, m.y, model_.contact.hand_radius - p_->decision.press_depth);
+    return s.torso_rotation.transpose() * (world - s.torso_position);
+  }
+  // Aim at the mark's horizontal position at the height the rhythmic movement alone
+  // would bring the hand to at stance onset: the shoulder's height at touchdown is set
+  // by the whole gait and is not known in swing, but the natural landing height is
+  // consistent with it, so the hand meets the ground when it naturally would.
+  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+  const Eigen::Vector2d bias = p_->decision.landing_calibration > 0.5 ? landing_bias_[static_cast<int>(h)]
+                                                                      : Eigen::Vector2d::Zero();
+  const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), land.z());
+  return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
+}
+
+ArmIkResult DecisionLayer::solveReachIk(Hand h, const Eigen::Vector3d& target) const {
+  const ArmGeometry& a = arm(h);
+  ArmIkResult ik = solveArmIk(a, target);
+  if (ik.reachable || !target.allFinite()) return ik;
+  // Slightly out of reach: aim along the same direction at the longest arm the elbow's
+  // range allows. The hand then lands a little later, when the shoulder has come down.
+  const double eMin = std::max(a.elbow_min, 1e-3);
+  const double dReach = std::sqrt(a.upper * a.upper + a.lower * a.lower + 2 * a.upper * a.lower * std::cos(eMin)) - 1e-6;
+  const Eigen::Vector3d rel = target - a.shoulder;
+  const double d = rel.norm();
+  if (d > dReach && d - dReach <= p_->decision.reach_slack) {
+    ArmIkResult pulled = solveArmIk(a, a.shoulder + rel * (dReach / d));
+    if (pulled.reachable) return pulled;
+  }
+  return ik;
+}
+
+const Cpg::StanceOnset& DecisionLayer::stanceOnset(const Context& ctx, Hand h) const {
+  const int i = static_cast<int>(h);
+  if (onset_cache_t_[i] != ctx.t) {
+    onset_cache_[i] = ctx.cpg->predictStanceOnset(*ctx.cpg_state, armOf(h), kPredictStep, kPredictHorizon);
+    onset_cache_t_[i] = ctx.t;
+  }
+  return onset_cache_[i];
+}
+
+Eigen::Vector3d DecisionLayer::predictTorsoPosition(const Context& ctx, Hand h) const {
+  const auto& onset = stanceOnset(ctx, h);
+  return ctx.sensors->torso_position + velocity_avg_ * (onset.found ? onset.time : 0.0);
 }
 
 double DecisionLayer::calcSwingProgress(const Context& ctx, Hand h) const {
@@ -86,7 +137,7 @@ double DecisionLayer::calcSwingProgress(const Context& ctx, Hand h) const {
 
 double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const {
   const Limb limb = armOf(h);
-  const auto onset = ctx.cpg->predictStanceOnset(*ctx.cpg_state, limb, kPredictStep, kPredictHorizon);
+  const auto& onset = stanceOnset(ctx, h);
   const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
   return model_.joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x;
 }
@@ -94,14 +145,11 @@ double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand 
 Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h) const {
   const Limb limb = armOf(h);
   const auto& s = *ctx.sensors;
-  const auto onset = ctx.cpg->predictStanceOnset(*ctx.cpg_state, limb, kPredictStep, kPredictHorizon);
+  const auto& onset = stanceOnset(ctx, h);
   ArmAngles q{model_.joint(limb, LimbJoint::Flex).posture -
                   p_->gait.arm_scale * (onset.found ? onset.x : -ctx.cpg->params().mu),
               model_.joint(limb, LimbJoint::Abd).posture, model_.joint(limb, LimbJoint::Distal).posture};
-  Eigen::Vector3d w = s.torso_rotation * calcArmForwardKinematics(arm(h), q) + s.torso_position;
-  Eigen::Vector3d v = s.torso_velocity;
-  v.z() = 0;
-  return w + v * (onset.found ? onset.time : 0.0);
+  return s.torso_rotation * calcArmForwardKinematics(arm(h), q) + predictTorsoPosition(ctx, h);
 }
 
 void DecisionLayer::startReach(const Context& ctx, Hand h, int mi) {
@@ -121,7 +169,7 @@ void DecisionLayer::startReach(const Context& ctx, Hand h, int mi) {
 void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
   auto& task = tasks_[static_cast<int>(h)];
   const Mark& m = marks_[task.mark];
-  const ArmIkResult ik = solveArmIk(arm(h), calcMarkInTorso(ctx, m));
+  const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h, !holding));
   if (!ik.reachable) return;  // keep the last goal: the shoulder moves on, it may come back
   const Limb limb = armOf(h);
   // Flexion: the discrete part only adds what the rhythmic part lacks at stance onset
@@ -143,6 +191,9 @@ void DecisionLayer::release(const Context& ctx, Hand h, const char* why) {
 
 void DecisionLayer::update(const Context& ctx, double dt) {
   const auto& s = *ctx.sensors;
+  Eigen::Vector3d v = s.torso_velocity;
+  v.z() = 0;
+  velocity_avg_ += (v - velocity_avg_) * std::min(1.0, dt / kVelocityTau);
   for (int hi = 0; hi < 2; ++hi) {
     const Hand h = static_cast<Hand>(hi);
     auto& task = tasks_[hi];
@@ -150,6 +201,28 @@ void DecisionLayer::update(const Context& ctx, double dt) {
     const bool stance = Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
     const bool swingStarted = was_stance_[hi] && !stance;
     was_stance_[hi] = stance;
+    const bool touchdownNow = contact.touching && !hand_down_[hi];
+    hand_down_[hi] = contact.touching;
+
+    // Landing calibration from natural steps only (no reach active for this hand).
+    if (task.phase == TaskPhase::Idle) {
+      const double progress = calcSwingProgress(ctx, h);
+      if (progress >= 0.5 && progress < 0.6 && !pending_prediction_[hi]) {
+        const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+        pending_prediction_[hi] = Eigen::Vector2d(land.x(), land.y());
+      }
+      if (touchdownNow && pending_prediction_[hi] && (stance || progress > 0.8)) {
+        const Eigen::Vector2d err = Eigen::Vector2d(contact.point.x(), contact.point.y()) - *pending_prediction_[hi];
+        const double g = calibrated_steps_[hi] == 0 ? 1.0 : p_->decision.calibration_gain;
+        if (err.norm() < 0.15) {  // a stumble is not a calibration
+          landing_bias_[hi] += g * (err - landing_bias_[hi]);
+          calibrated_steps_[hi]++;
+        }
+        pending_prediction_[hi].reset();
+      }
+    } else {
+      pending_prediction_[hi].reset();
+    }
 
     if (task.phase == TaskPhase::Idle) {
       if (!canStartReach(ctx, h)) continue;

@@ -4,6 +4,7 @@
 // rules); the defaults are what the paper specifies.
 #include <array>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "control/ArmKinematics.h"
@@ -67,8 +68,13 @@ class DecisionLayer {
   std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
 
   // Shared computations, public for rules and tests.
-  // Torso-frame IK target of a mark (hand centre press_depth below the surface).
-  Eigen::Vector3d calcMarkInTorso(const Context& ctx, const Mark& m) const;
+  // Torso-frame IK target of a mark (hand centre press_depth below the surface), seen
+  // from the torso pose predicted at the hand's next stance onset (or the current pose).
+  Eigen::Vector3d calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted = true) const;
+  // Next stance onset of an arm's oscillator (cached for the current update).
+  const Cpg::StanceOnset& stanceOnset(const Context& ctx, Hand h) const;
+  // Torso position at that onset: now + smoothed ground velocity x time to onset.
+  Eigen::Vector3d predictTorsoPosition(const Context& ctx, Hand h) const;
   // World position of the hand at the next stance onset with the rhythmic movement alone.
   Eigen::Vector3d predictNaturalLanding(const Context& ctx, Hand h) const;
   // Swing progress 0..1 of an arm (negative in stance).
@@ -76,6 +82,9 @@ class DecisionLayer {
   // Rhythmic shoulder flexion at the next stance onset.
   double predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const;
   const ArmGeometry& arm(Hand h) const { return arms_[static_cast<int>(h)]; }
+  // solveArmIk, tolerating targets up to decision.reach_slack beyond the arm's reach.
+  ArmIkResult solveReachIk(Hand h, const Eigen::Vector3d& target) const;
+  const Eigen::Vector2d& getLandingBias(Hand h) const { return landing_bias_[static_cast<int>(h)]; }
 
  private:
   void startReach(const Context& ctx, Hand h, int markIndex);
@@ -88,6 +97,15 @@ class DecisionLayer {
   std::array<ArmGeometry, 2> arms_;
   std::array<HandTask, 2> tasks_;
   std::array<bool, 2> was_stance_{};
+  // Landing calibration: where natural steps landed minus where they were predicted at
+  // mid-swing (torso roll, pitch and height at touchdown are not those of mid-swing).
+  std::array<Eigen::Vector2d, 2> landing_bias_{{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
+  std::array<std::optional<Eigen::Vector2d>, 2> pending_prediction_{};
+  std::array<bool, 2> hand_down_{};
+  std::array<int, 2> calibrated_steps_{};
+  Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
+  mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};
+  mutable std::array<double, 2> onset_cache_t_{{-1, -1}};
   std::vector<Mark> marks_;
   std::vector<ReachEvent> events_;
 };

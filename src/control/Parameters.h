@@ -23,14 +23,15 @@ struct GaitParams {
   double arm_scale = 1.0;    // shoulder flexion = posture - arm_scale * x
   double leg_scale = 1.0;    // hip flexion = posture - leg_scale * x
   // Swing lift, measured on the Simbody crawler (10-20 s runs of scenarios/crawl.lua):
-  // with 0.5 rad the hand stayed loaded in swing (41 N mean) and slid; 1.2 rad lifts it
-  // clear (EPFL's robot used +0.4 rad on a 3x slower gait).
-  double elbow_lift = 1.2;    // rad added to the elbow at the start of swing
+  // with 0.5 rad the hand stayed loaded in swing (41 N mean) and slid; 1.0 rad lifts it
+  // clear (EPFL's robot used +0.4 rad on a 3x slower gait). Chosen with the elbow and
+  // shoulder postures by a 24-point sweep (elbow 20-30 deg, shoulder 66-70 deg).
+  double elbow_lift = 1.0;    // rad added to the elbow at the start of swing
   double abd_lift = 0.2;      // rad added to shoulder abduction (EPFL: ~+0.2 rad)
   double lift_sharpness = 20; // s/rad: the lift switches on with swing (like b of eq. 3)
   // A linear fade let the hand touch mid-swing and bounce (2 contacts a step); 0.4 keeps
-  // it up until late swing: one clean contact a step, 1.5 cm of slip per stance.
-  double lift_shape = 0.4;    // exponent of the fade: < 1 keeps the hand up longer
+  // it up until late swing: one clean contact a step, ~1.5 cm of slip per stance.
+  double lift_shape = 0.3;    // exponent of the fade: < 1 keeps the hand up longer
 };
 
 // Discrete primitive, eq. 5.
@@ -45,9 +46,12 @@ struct DecisionParams {
   double reach_window_end = 0.85;    // ... and after which it is too late this swing
   double touch_time = 0.5;           // s of continuous contact within the radius = reached
   double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
-  double press_depth = 0.005;        // m: IK aims the hand this far below the surface
+  double press_depth = 0.005;        // m: when holding, IK aims the hand this far below the surface
+  double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   double update_dt = 0.005;          // s between IK goal updates
   double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
+  double landing_calibration = 1;    // 1: correct IK aims by the natural steps' landing error
+  double calibration_gain = 0.5;     // weight of the newest natural step in that correction
 };
 
 struct ControllerParams {

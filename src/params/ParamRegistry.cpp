@@ -32,7 +32,10 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "touch_time", "s", 0.01, 5, "continuous contact on the mark that counts as reached", CRAWLSIM_REF(decision.touch_time)},
       {"decision", "reach_distance", "m", 0, 0.5, "max distance from the natural landing to a reachable mark", CRAWLSIM_REF(decision.reach_distance)},
       {"decision", "press_depth", "m", 0, 0.03, "IK aims the hand this far below the ground", CRAWLSIM_REF(decision.press_depth)},
+      {"decision", "reach_slack", "m", 0, 0.1, "targets this far beyond the arm's reach are aimed at full reach", CRAWLSIM_REF(decision.reach_slack)},
       {"decision", "update_dt", "s", 0.001, 0.5, "time between IK goal updates", CRAWLSIM_REF(decision.update_dt)},
+      {"decision", "landing_calibration", "0/1", 0, 1, "1 corrects IK aims by the landing error of natural steps", CRAWLSIM_REF(decision.landing_calibration), true},
+      {"decision", "calibration_gain", "1", 0, 1, "weight of the newest natural step in the landing correction", CRAWLSIM_REF(decision.calibration_gain)},
       {"decision", "hold_through_stance", "0/1", 0, 1, "1 keeps the hand on the mark through stance (Fig. 9)", CRAWLSIM_REF(decision.hold_through_stance), true},
   };
   return specs;

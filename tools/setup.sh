@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Installs crawlsim's build/test dependencies (Debian bookworm, as root) and builds it.
+#
+#   tools/setup.sh              install what is missing, then configure + build ./build (Release)
+#   tools/setup.sh --sanitize   the same, and also ./build-asan (ASan+UBSan, RelWithDebInfo)
+#
+# apt is skipped entirely when every package is already installed, so re-runs are fast.
+set -euo pipefail
+
+usage() {
+  sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+}
+
+sanitize=0
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize) sanitize=1 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "setup.sh: unknown option '$arg'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+
+# Work from the repository root whatever the caller's cwd.
+repo_root="$(cd -- "$(dirname -- "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo_root"
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config
+  # libraries (CMakeLists.txt find_package / pkg-config, tests, benchmarks, REPL)
+  libsimbody-dev libeigen3-dev liblua5.4-dev
+  libgtest-dev libgmock-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  libedit-dev libbenchmark-dev
+  # tools/plot_trajectory.py
+  python3 python3-matplotlib python3-numpy gnuplot-nox
+  # headless visual checks
+  xvfb xauth x11-apps imagemagick
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status="$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)"
+  # "ii " = desired install, currently installed; anything else (absent, half-installed,
+  # config-files only, ...) gets (re)installed.
+  if [[ "$status" != ii* ]]; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup.sh: all ${#packages[@]} packages already installed; skipping apt"
+else
+  echo "setup.sh: installing ${#missing[@]} package(s): ${missing[*]}"
+  sudo=()
+  if [[ "$(id -u)" -ne 0 ]]; then
+    if command -v sudo >/dev/null 2>&1; then
+      sudo=(sudo)
+    else
+      echo "setup.sh: need root (or sudo) to install: ${missing[*]}" >&2
+      exit 1
+    fi
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo[@]}" apt-get update
+  "${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# configure_and_build DIR BUILD_TYPE [extra cmake args...]
+configure_and_build() {
+  local dir="$1" type="$2"
+  shift 2
+  # A build dir made earlier by another generator cannot be reconfigured with Ninja:
+  # drop its cache (the sources are untouched; objects are rebuilt).
+  if [[ -f "$dir/CMakeCache.txt" ]] &&
+     ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$dir/CMakeCache.txt"; then
+    echo "setup.sh: $dir was configured with another generator; clearing its CMake cache"
+    rm -rf -- "$dir/CMakeCache.txt" "$dir/CMakeFiles"
+  fi
+  local configure=(cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="$type" "$@")
+  local build=(cmake --build "$dir" -j"$(nproc)")
+  echo "+ ${configure[*]}"
+  "${configure[@]}"
+  echo "+ ${build[*]}"
+  "${build[@]}"
+}
+
+configure_and_build build Release
+if ((sanitize)); then
+  configure_and_build build-asan RelWithDebInfo -DCRAWLSIM_SANITIZE=ON
+fi
+
+echo "setup.sh: done"
