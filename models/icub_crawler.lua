@@ -49,8 +49,13 @@ return {
     -- ground; at 0.995 it dragged under load and the hands slipped twice as much (20 s
     -- crawl: 6.6 vs 1.4 cm per stance on the right hand). Padded knees slide: 0.5.
     knee_friction = 0.5,
-    -- [C] below 5 cm/s slip the friction is viscous (regularised Coulomb); smaller values
-    -- need smaller steps (SIMBODY_NOTES.md), larger ones let the hands creep.
+    -- [C] Stick-slip friction: a tangential spring on the slip since touchdown, capped at
+    -- the Coulomb force, holds a planted hand still (regularised Coulomb let it creep
+    -- ~2 cm a stance at 40 N, and a stiffer regularisation needs a 5x smaller step).
+    -- Same stiffness as the normal spring; ~0.35 of critical damping for a 0.5 kg hand.
+    tangential_stiffness = 2.0e4,
+    tangential_dissipation = 100,
+    -- used only when tangential_stiffness = 0 (regularised Coulomb)
     transition_velocity = 0.05,
     hand_radius = 0.025,   -- [C] iCub hand is ~0.05 m thick
     knee_radius = 0.035,   -- [C] knee pad, thigh radius
@@ -64,13 +69,13 @@ return {
   -- inside the stability bound of an explicit 1 ms step (kd * dt / I_min < 2).
   joints = {
     shoulder_flex = { min_deg = -9.7, max_deg = 99.7, torque_limit = 34,
-                      kp = 120, kd = 2.0,
+                      kp = 250, kd = 2.0,
                       -- [E] shoulder pitch -69..-80 on the real robot: the arm near vertical
                       posture_deg = 66 },
     shoulder_abd  = { min_deg = 0.0, max_deg = 160.8, torque_limit = 40,
-                      kp = 80, kd = 1.5, posture_deg = 8 },   -- [C] hands under the shoulders
+                      kp = 150, kd = 1.5, posture_deg = 8 },   -- [C] hands under the shoulders
     elbow         = { min_deg = 5.5, max_deg = 106, torque_limit = 20,
-                      kp = 60, kd = 1.0, posture_deg = 25 },  -- [E] 21..24 on the robot; [C] 25 keeps reach reserve
+                      kp = 150, kd = 1.0, posture_deg = 25 },  -- [E] 21..24 on the robot; [C] 25 keeps reach reserve
     hip_flex      = { min_deg = -44, max_deg = 132, torque_limit = 50,
                       kp = 150, kd = 2.0, posture_deg = 72 }, -- [E] hip pitch 60..84
     hip_abd       = { min_deg = -25, max_deg = 119, torque_limit = 50,

@@ -128,6 +128,15 @@ int runScenario(const RunRequest& req) {
     return kExitBadInput;
   }
   api.attach(&sim);
+  std::FILE* events = std::fopen((out / "events.csv").string().c_str(), "wb");
+  if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
+  auto writeEvents = [&] {
+    for (const auto& e : sim.controller().decision().takeEvents()) {
+      if (!events) continue;
+      std::fputs(fmt::format("{:.4f},{},{},{},{:.5f},{}\n", e.t, toString(e.kind), e.mark, handName(e.hand), e.error_m,
+                             e.detail).c_str(), events);
+    }
+  };
   try {
     log.open((out / "trajectory.csv").string());
   } catch (const std::exception& e) {
@@ -149,6 +158,7 @@ int runScenario(const RunRequest& req) {
     log.append(sim);
     for (long n = 1; n <= totalSteps && !g_interrupted; ++n) {
       sim.step();
+      writeEvents();
       api.runDue();
       if (n % logEvery == 0) log.append(sim);
       if ((n & 255) == 0) progress.update(sim, cfg.duration, wall());
@@ -169,6 +179,8 @@ int runScenario(const RunRequest& req) {
   g_sandbox = nullptr;
   progress.finish();
   log.close();
+  writeEvents();
+  if (events) std::fclose(events);
 
   // 3. Outputs.
   info.expectations = api.evaluateExpectations(code == kExitOk);

@@ -64,7 +64,9 @@ void Controller::advance(double h, const RobotSensors& sensors) {
     }
   }
   t_ += h;
-  DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_};
+  DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
+  for (int hi = 0; hi < 2; ++hi)
+    for (int j = 0; j < kJointsPerLimb; ++j) ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;
   decision_.update(ctx, h);
   calcCommand(h);
 }

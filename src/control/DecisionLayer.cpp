@@ -28,8 +28,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
   isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
     const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h));
     const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-    const Eigen::Vector2d bias = landing_bias_[static_cast<int>(h)];
-    if (getenv("CRAWLSIM_DEBUG")) fprintf(stderr, "t=%.3f ik=%d %s d=%.3f excess=%.3f q=(%.2f %.2f %.2f) land=(%.3f %.3f) bias=(%.3f %.3f)\n", ctx.t, ik.reachable, ik.reason.c_str(), ik.distance, ik.excess, ik.angles.flex, ik.angles.abd, ik.angles.elbow, land.x(), land.y(), bias.x(), bias.y());
+    const Eigen::Vector2d bias = getLandingBias(ctx, h);
     if (!ik.reachable) return false;
     return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= p_->decision.reach_distance;
   };
@@ -43,8 +42,8 @@ void DecisionLayer::reset() {
   tasks_ = {};
   was_stance_ = {};
   velocity_avg_.setZero();
-  landing_bias_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
-  pending_prediction_ = {};
+  for (auto& arm : landing_bias_) arm.fill(Eigen::Vector2d::Zero());
+  pending_valid_ = {};
   hand_down_ = {};
   calibrated_steps_ = {};
   onset_cache_t_ = {-1, -1};
@@ -93,10 +92,19 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
   // by the whole gait and is not known in swing, but the natural landing height is
   // consistent with it, so the hand meets the ground when it naturally would.
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-  const Eigen::Vector2d bias = p_->decision.landing_calibration > 0.5 ? landing_bias_[static_cast<int>(h)]
-                                                                      : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d bias = getLandingBias(ctx, h);
   const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), land.z());
   return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
+}
+
+int DecisionLayer::progressBin(double progress) {
+  return std::clamp(static_cast<int>(progress * kBins), 0, kBins - 1);
+}
+
+Eigen::Vector2d DecisionLayer::getLandingBias(const Context& ctx, Hand h) const {
+  if (p_->decision.landing_calibration < 0.5) return Eigen::Vector2d::Zero();
+  const double progress = calcSwingProgress(ctx, h);
+  return landing_bias_[static_cast<int>(h)][progressBin(std::max(progress, 0.0))];
 }
 
 ArmIkResult DecisionLayer::solveReachIk(Hand h, const Eigen::Vector3d& target) const {
@@ -204,24 +212,32 @@ void DecisionLayer::update(const Context& ctx, double dt) {
     const bool touchdownNow = contact.touching && !hand_down_[hi];
     hand_down_[hi] = contact.touching;
 
-    // Landing calibration from natural steps only (no reach active for this hand).
+    // Landing calibration from natural steps only (no reach active for this hand): the
+    // first prediction made in each tenth of the swing, against where the hand landed.
     if (task.phase == TaskPhase::Idle) {
       const double progress = calcSwingProgress(ctx, h);
-      if (progress >= 0.5 && progress < 0.6 && !pending_prediction_[hi]) {
-        const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-        pending_prediction_[hi] = Eigen::Vector2d(land.x(), land.y());
-      }
-      if (touchdownNow && pending_prediction_[hi] && (stance || progress > 0.8)) {
-        const Eigen::Vector2d err = Eigen::Vector2d(contact.point.x(), contact.point.y()) - *pending_prediction_[hi];
-        const double g = calibrated_steps_[hi] == 0 ? 1.0 : p_->decision.calibration_gain;
-        if (err.norm() < 0.15) {  // a stumble is not a calibration
-          landing_bias_[hi] += g * (err - landing_bias_[hi]);
-          calibrated_steps_[hi]++;
+      if (progress >= 0) {
+        const int bin = progressBin(progress);
+        if (!pending_valid_[hi][bin]) {
+          const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+          pending_prediction_[hi][bin] = Eigen::Vector2d(land.x(), land.y());
+          pending_valid_[hi][bin] = true;
         }
-        pending_prediction_[hi].reset();
+      }
+      if (touchdownNow && (stance || progress > 0.8)) {
+        const Eigen::Vector2d point(contact.point.x(), contact.point.y());
+        for (int bin = 0; bin < kBins; ++bin) {
+          if (!pending_valid_[hi][bin]) continue;
+          const Eigen::Vector2d err = point - pending_prediction_[hi][bin];
+          if (err.norm() > 0.15) continue;  // a stumble is not a calibration
+          const double g = calibrated_steps_[hi][bin] == 0 ? 1.0 : p_->decision.calibration_gain;
+          landing_bias_[hi][bin] += g * (err - landing_bias_[hi][bin]);
+          calibrated_steps_[hi][bin]++;
+        }
+        pending_valid_[hi] = {};
       }
     } else {
-      pending_prediction_[hi].reset();
+      pending_valid_[hi] = {};
     }
 
     if (task.phase == TaskPhase::Idle) {
@@ -253,6 +269,12 @@ void DecisionLayer::update(const Context& ctx, double dt) {
           }
           emit(ReachEvent::Kind::Touchdown, ctx.t, m, h, err);
           task.phase = TaskPhase::Contact;
+          if (p_->decision.freeze_on_touchdown > 0.5 && p_->decision.hold_through_stance < 0.5) {
+            // The hand is down: keep the posture that put it there. The primitive's
+            // unfinished correction would otherwise drag the planted hand.
+            const auto& u = ctx.discrete_u[hi];
+            task.goal.flex = u[0], task.goal.abd = u[1], task.goal.elbow = u[2];
+          }
           task.contact_time = 0;
           break;
         }

@@ -38,6 +38,7 @@ class DecisionLayer {
     const RobotSensors* sensors = nullptr;
     const CpgState* cpg_state = nullptr;
     const Cpg* cpg = nullptr;
+    std::array<std::array<double, 3>, 2> discrete_u{};  // arms' discrete outputs (flex, abd, elbow)
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
@@ -84,7 +85,8 @@ class DecisionLayer {
   const ArmGeometry& arm(Hand h) const { return arms_[static_cast<int>(h)]; }
   // solveArmIk, tolerating targets up to decision.reach_slack beyond the arm's reach.
   ArmIkResult solveReachIk(Hand h, const Eigen::Vector3d& target) const;
-  const Eigen::Vector2d& getLandingBias(Hand h) const { return landing_bias_[static_cast<int>(h)]; }
+  // Calibrated landing error of natural steps at the current swing progress.
+  Eigen::Vector2d getLandingBias(const Context& ctx, Hand h) const;
 
  private:
   void startReach(const Context& ctx, Hand h, int markIndex);
@@ -97,12 +99,17 @@ class DecisionLayer {
   std::array<ArmGeometry, 2> arms_;
   std::array<HandTask, 2> tasks_;
   std::array<bool, 2> was_stance_{};
-  // Landing calibration: where natural steps landed minus where they were predicted at
-  // mid-swing (torso roll, pitch and height at touchdown are not those of mid-swing).
-  std::array<Eigen::Vector2d, 2> landing_bias_{{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
-  std::array<std::optional<Eigen::Vector2d>, 2> pending_prediction_{};
+  // Landing calibration: where natural steps landed minus where they were predicted, per
+  // tenth of swing progress (torso roll, pitch and height at touchdown are not those of
+  // the moment of prediction, and the error shrinks as swing goes on).
+  static constexpr int kBins = 10;
+  using BinArray = std::array<Eigen::Vector2d, kBins>;
+  std::array<BinArray, 2> landing_bias_{};
+  std::array<BinArray, 2> pending_prediction_{};
+  std::array<std::array<bool, kBins>, 2> pending_valid_{};
+  std::array<std::array<int, kBins>, 2> calibrated_steps_{};
   std::array<bool, 2> hand_down_{};
-  std::array<int, 2> calibrated_steps_{};
+  static int progressBin(double progress);
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
   mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};
   mutable std::array<double, 2> onset_cache_t_{{-1, -1}};

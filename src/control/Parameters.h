@@ -36,7 +36,10 @@ struct GaitParams {
 
 // Discrete primitive, eq. 5.
 struct DiscreteParams {
-  double gamma = 20;       // 1/s: critically damped, 95 % of a step in ~4.7/gamma = 0.24 s
+  // 1/s: critically damped, 95 % of a step in ~4.7/gamma = 0.19 s, so a reach started
+  // early in swing (~0.3 s before touchdown) is mostly done when the hand lands.
+  // (EPFL's real iCub used 5 on a 3x slower gait.)
+  double gamma = 25;
   double max_delta = 0.6;  // rad: bound on |u - g| (the paper's speed warning)
 };
 
@@ -47,6 +50,7 @@ struct DecisionParams {
   double touch_time = 0.5;           // s of continuous contact within the radius = reached
   double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
   double press_depth = 0.005;        // m: when holding, IK aims the hand this far below the surface
+  double freeze_on_touchdown = 1;    // 1: at touchdown the discrete goal becomes its current output
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   double update_dt = 0.005;          // s between IK goal updates
   double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)

@@ -92,6 +92,8 @@ RobotModel loadRobotModel(const std::string& path) {
       c.friction = t.number("friction");
       c.knee_friction = t.number("knee_friction", c.friction);
       c.transition_velocity = t.number("transition_velocity");
+      c.tangential_stiffness = t.number("tangential_stiffness", 0.0);
+      c.tangential_dissipation = t.number("tangential_dissipation", 0.0);
       c.hand_radius = t.number("hand_radius");
       c.knee_radius = t.number("knee_radius");
       c.foot_radius = t.number("foot_radius");
@@ -145,6 +147,8 @@ void validateRobotModel(const RobotModel& m) {
   require(c.friction >= 0 && c.friction <= 5, w, "contact.friction", "must be in [0, 5]");
   require(c.knee_friction >= 0 && c.knee_friction <= 5, w, "contact.knee_friction", "must be in [0, 5]");
   positive(c.transition_velocity, "contact.transition_velocity");
+  require(c.tangential_stiffness >= 0, w, "contact.tangential_stiffness", "must be >= 0");
+  require(c.tangential_dissipation >= 0, w, "contact.tangential_dissipation", "must be >= 0");
   positive(c.hand_radius, "contact.hand_radius");
   positive(c.knee_radius, "contact.knee_radius");
   positive(c.foot_radius, "contact.foot_radius");

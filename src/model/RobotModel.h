@@ -36,6 +36,10 @@ struct ContactSpec {
   double friction = 0;           // Coulomb coefficient (hands, feet, body)
   double knee_friction = 0;      // Coulomb coefficient of the knee pads
   double transition_velocity = 0;  // m/s, slip speed below which friction is viscous
+  // Stick-slip friction: a tangential spring-damper on the slip integrated since touchdown,
+  // capped at the Coulomb force (0 stiffness = regularised Coulomb with transition_velocity).
+  double tangential_stiffness = 0;    // N/m
+  double tangential_dissipation = 0;  // N·s/m
   double hand_radius = 0, knee_radius = 0, foot_radius = 0;
   double hand_offset = 0;        // elbow to hand contact centre, m
   double foot_offset = 0;        // knee to foot contact centre, m

@@ -32,6 +32,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "touch_time", "s", 0.01, 5, "continuous contact on the mark that counts as reached", CRAWLSIM_REF(decision.touch_time)},
       {"decision", "reach_distance", "m", 0, 0.5, "max distance from the natural landing to a reachable mark", CRAWLSIM_REF(decision.reach_distance)},
       {"decision", "press_depth", "m", 0, 0.03, "IK aims the hand this far below the ground", CRAWLSIM_REF(decision.press_depth)},
+      {"decision", "freeze_on_touchdown", "0/1", 0, 1, "1: at touchdown the discrete goal becomes its current output", CRAWLSIM_REF(decision.freeze_on_touchdown), true},
       {"decision", "reach_slack", "m", 0, 0.1, "targets this far beyond the arm's reach are aimed at full reach", CRAWLSIM_REF(decision.reach_slack)},
       {"decision", "update_dt", "s", 0.001, 0.5, "time between IK goal updates", CRAWLSIM_REF(decision.update_dt)},
       {"decision", "landing_calibration", "0/1", 0, 1, "1 corrects IK aims by the landing error of natural steps", CRAWLSIM_REF(decision.landing_calibration), true},

@@ -86,7 +86,8 @@ class GroundContactForce : public Force::Custom::Implementation {
   explicit GroundContactForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
   void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&, Vector&) const override {
     for (const auto& site : sys_->sites) {
-      SphereContact c = evalSphereContact(sys_->matter, s, site, sys_->model.contact);
+      const int i = static_cast<int>(&site - sys_->sites.data());
+      SphereContact c = evalSphereContact(sys_->matter, s, site, sys_->model.contact, sys_->stretch[i]);
       if (!c.touching) continue;
       const MobilizedBody& mb = sys_->matter.getMobilizedBody(site.body);
       const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
@@ -110,7 +111,7 @@ class GroundContactForce : public Force::Custom::Implementation {
 }  // namespace
 
 SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const State& s,
-                                const SphereSite& site, const ContactSpec& spec) {
+                                const SphereSite& site, const ContactSpec& spec, const Vec3& stretch) {
   SphereContact c;
   const MobilizedBody& mb = matter.getMobilizedBody(site.body);
   const Transform& X_GB = mb.getBodyTransform(s);
@@ -124,9 +125,18 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
   const double fn = std::max(0.0, spec.stiffness * c.depth - spec.dissipation * v[2]);  // never pulls
   c.normal_force = fn;
   const Vec3 vt(v[0], v[1], 0);
-  const double vs = spec.transition_velocity;
-  // Regularised Coulomb: |F_t| = mu fn |v_t| / sqrt(|v_t|^2 + vs^2), opposing slip.
-  const Vec3 ft = -(site.friction * fn / std::sqrt(vt.normSqr() + vs * vs)) * vt;
+  c.slip_velocity = vt;
+  Vec3 ft;
+  if (spec.tangential_stiffness > 0) {
+    // Stick-slip: spring on the slip since touchdown plus damping, capped at mu fn.
+    ft = -spec.tangential_stiffness * stretch - spec.tangential_dissipation * vt;
+    const double cap = site.friction * fn, mag = ft.norm();
+    if (mag > cap) ft *= cap / mag;
+  } else {
+    // Regularised Coulomb: |F_t| = mu fn |v_t| / sqrt(|v_t|^2 + vs^2), opposing slip.
+    const double vs = spec.transition_velocity;
+    ft = -(site.friction * fn / std::sqrt(vt.normSqr() + vs * vs)) * vt;
+  }
   c.force = ft + Vec3(0, 0, fn);
   return c;
 }
@@ -192,6 +202,25 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   state = system.getDefaultState();
 }
 
+void CrawlerSystem::Impl::updateFrictionState(double h) {
+  const ContactSpec& spec = model.contact;
+  if (spec.tangential_stiffness <= 0) return;
+  const State& s = integrator->getState();
+  system.realize(s, Stage::Velocity);
+  for (int i = 0; i < kNumContactSites; ++i) {
+    SphereContact c = evalSphereContact(matter, s, sites[i], spec, stretch[i]);
+    if (!c.touching) {
+      stretch[i] = Vec3(0);
+      continue;
+    }
+    stretch[i] += h * c.slip_velocity;
+    // Sliding: the spring cannot hold more than the Coulomb force; its anchor follows.
+    const double cap = sites[i].friction * c.normal_force / spec.tangential_stiffness;
+    const double len = stretch[i].norm();
+    if (len > cap) stretch[i] *= cap / len;
+  }
+}
+
 const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const {
   const int limb = n / kJointsPerLimb, j = n % kJointsPerLimb;
   return j == static_cast<int>(LimbJoint::Distal) ? distal[limb] : proximal[limb];
@@ -237,6 +266,7 @@ void CrawlerSystem::initialize() {
   I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
   s.setTime(0);
   I.command = I.initial_command;
+  I.stretch.fill(Vec3(0));
   I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
   I.integrator->setAllowInterpolation(false);
   I.integrator->initialize(s);
@@ -250,6 +280,7 @@ void CrawlerSystem::step() {
   Impl& I = *impl_;
   ++I.steps;
   I.integrator->stepTo(static_cast<double>(I.steps) * I.options.step);
+  I.updateFrictionState(I.options.step);
 }
 
 double CrawlerSystem::getTime() const { return impl_->integrator->getTime(); }
@@ -273,7 +304,7 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
     out.qdot[n] = mb.getOneU(s, MobilizerUIndex(k));
   }
   for (int i = 0; i < kNumContactSites; ++i) {
-    SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact);
+    SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact, I.stretch[i]);
     auto& r = out.contact[i];
     r.touching = c.touching;
     r.depth = c.depth;

@@ -23,9 +23,11 @@ struct SphereContact {
   bool touching = false;
   double depth = 0, normal_force = 0;
   SimTK::Vec3 point{0}, force{0};  // point on the ground plane; total force on the sphere
+  SimTK::Vec3 slip_velocity{0};    // tangential velocity of the body point at the contact
 };
+// `stretch` is the tangential spring's elongation (ground x, y) for stick-slip friction.
 SphereContact evalSphereContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
-                                const SphereSite& site, const ContactSpec& spec);
+                                const SphereSite& site, const ContactSpec& spec, const SimTK::Vec3& stretch);
 
 struct CrawlerSystem::Impl {
   explicit Impl(const RobotModel& model, const PhysicsOptions& opt);
@@ -40,6 +42,10 @@ struct CrawlerSystem::Impl {
   std::array<SimTK::MobilizedBody, kNumLimbs> distal;    // forearms, shanks
   std::array<SphereSite, kNumContactSites> sites;
   JointCommand command;  // read by the servo force during each step
+  // Stick-slip friction state: updated between steps (held during a step), like a
+  // discrete variable. Zero when the sphere is off the ground.
+  std::array<SimTK::Vec3, kNumContactSites> stretch{};
+  void updateFrictionState(double h);
   JointCommand initial_command;
   SimTK::State state;
   long steps = 0;  // steps since initialize(): time = steps * step, no drift
