@@ -8,3 +8,14 @@ target_compile_definitions(crawlsim_tests PRIVATE CRAWLSIM_EXE="$<TARGET_FILE:cr
 add_dependencies(crawlsim_tests crawlsim)
 gtest_discover_tests(crawlsim_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600)
+
+# The scenario suite: every scenarios/*.lua is a CTest case that passes when its
+# expectations hold (exit 0). Adding a file adds a test (re-globbed at build time).
+file(GLOB CRAWLSIM_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.lua)
+foreach(scenario ${CRAWLSIM_SCENARIOS})
+  get_filename_component(name ${scenario} NAME_WE)
+  add_test(NAME scenario.${name}
+           COMMAND crawlsim run ${scenario} --quiet --out ${CMAKE_BINARY_DIR}/scenario_out/${name}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(scenario.${name} PROPERTIES TIMEOUT 600 LABELS scenario)
+endforeach()

@@ -1,0 +1,2 @@
+scenario{ name = "range_param", duration = 1.0 }
+cpg.mu = 5

@@ -1,0 +1,1 @@
+scenario{ name = "unknown_field", duraton = 1.0 }
