@@ -62,11 +62,36 @@ bool TableReader::has(const char* key) {
   return t != LUA_TNIL;
 }
 
+// An unread key of this table one or two edits away from `key` (a typo of it), or "".
+std::string TableReader::nearMiss(const char* key) const {
+  const std::string want = key;
+  if (want.size() <= 3) return "";  // kp / kd: too short to call anything a typo
+  std::string best;
+  std::size_t bestD = 3;
+  lua_pushnil(L_);
+  while (lua_next(L_, idx_) != 0) {
+    lua_pop(L_, 1);
+    if (lua_type(L_, -1) != LUA_TSTRING) continue;
+    const std::string k = lua_tostring(L_, -1);
+    if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
+    const std::size_t d = editDistance(k, want);
+    if (d < bestD) bestD = d, best = k;
+  }
+  return best;
+}
+
+void TableReader::failMissing(const char* key) const {
+  const std::string typo = nearMiss(key);
+  if (typo.empty()) fail(key, "is missing");
+  fail(key, "is missing; unknown field '" + fieldPath(typo.c_str()) + "' found (did you mean '" +
+                fieldPath(key) + "'?)");
+}
+
 double TableReader::number(const char* key) {
   int t = pushField(key);
   if (t == LUA_TNIL) {
     lua_pop(L_, 1);
-    fail(key, "is missing");
+    failMissing(key);
   }
   if (t != LUA_TNUMBER) {
     std::string tn = lua_typename(L_, t);
@@ -104,13 +129,14 @@ TableReader TableReader::sub(const char* key) {
   int t = pushField(key);
   if (t == LUA_TNIL) {
     lua_pop(L_, 1);
-    fail(key, "is missing");
+    failMissing(key);
   }
   if (t != LUA_TTABLE) {
     lua_pop(L_, 1);
     fail(key, "must be a table");
   }
-  // Keep the sub-table referenced from this table (it stays alive while we read it).
+  // The sub-table stays on the stack while it is read; make room for nested ones.
+  if (!lua_checkstack(L_, 4)) fail(key, "is nested too deeply");
   int absIdx = lua_gettop(L_);
   TableReader r(L_, absIdx, where_, fieldPath(key));
   return r;

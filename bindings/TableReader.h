@@ -23,6 +23,9 @@ class TableReader {
 
   std::string fieldPath(const char* key) const;
   [[noreturn]] void fail(const char* key, const std::string& what) const;
+  // "is missing", or "unknown field 'x' (did you mean 'key'?)" if a near-miss key exists.
+  [[noreturn]] void failMissing(const char* key) const;
+  std::string nearMiss(const char* key) const;
 
  private:
   int pushField(const char* key);  // pushes t[key], returns its Lua type

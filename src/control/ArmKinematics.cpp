@@ -106,23 +106,34 @@ ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target) {
     r.excess = std::abs(p.y()) - std::abs(reachY);
     return r;
   }
-  const double a = std::asin(sa);
-  const double W = std::cos(a) * vx;
-  // (px, pz) is (W, vz) turned by flex in the x-z plane.
-  const double f = wrapAngle(std::atan2(p.z(), p.x()) - std::atan2(vz, W));
-  r.angles = {f, a, e};
   auto outside = [](double v, double lo, double hi) {
     return v < lo ? lo - v : (v > hi ? v - hi : 0.0);
   };
-  double of = outside(f, arm.flex_min, arm.flex_max);
-  double oa = outside(a, arm.abd_min, arm.abd_max);
-  double oe = outside(e, arm.elbow_min, arm.elbow_max);
-  if (of > 0 || oa > 0 || oe > 0) {
-    r.reason = of > 0 ? "joint limit: shoulder_flex" : (oa > 0 ? "joint limit: shoulder_abd" : "joint limit: elbow");
-    r.excess = std::max({of, oa, oe});
-    return r;
+  // Two abduction branches give the same hand position: a and pi - a (with another
+  // flexion). Take the first that lies in the joint ranges, else report the closer one.
+  const double a0 = std::asin(sa);
+  r.excess = INFINITY;
+  for (double a : {a0, M_PI - a0}) {
+    const double W = std::cos(a) * vx;
+    // (px, pz) is (W, vz) turned by flex in the x-z plane.
+    const double f = wrapAngle(std::atan2(p.z(), p.x()) - std::atan2(vz, W));
+    const double of = outside(f, arm.flex_min, arm.flex_max);
+    const double oa = outside(a, arm.abd_min, arm.abd_max);
+    const double oe = outside(e, arm.elbow_min, arm.elbow_max);
+    const double ex = std::max({of, oa, oe});
+    if (ex == 0) {
+      r.angles = {f, a, e};
+      r.excess = 0;
+      r.reason.clear();
+      r.reachable = true;
+      return r;
+    }
+    if (ex < r.excess) {
+      r.angles = {f, a, e};
+      r.excess = ex;
+      r.reason = of > 0 ? "joint limit: shoulder_flex" : (oa > 0 ? "joint limit: shoulder_abd" : "joint limit: elbow");
+    }
   }
-  r.reachable = true;
   return r;
 }
 

@@ -33,7 +33,10 @@ double Controller::calcRhythmicTarget(int n) const {
   // on in swing (sigmoid of -y), fading as x travels from +mu to -mu.
   const double mu = std::max(params_->cpg.mu, 1e-6);
   const double on = 1.0 / (1.0 + std::exp(g.lift_sharpness * osc.y));
-  const double fade = std::pow(std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0), g.lift_shape);
+  // 1 - (1 - f)^p stays up longer than f and still ends with a finite slope at stance
+  // onset (f^p with p < 1 dropped 0.12 rad in the last millisecond).
+  const double f = std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0);
+  const double fade = 1.0 - std::pow(1.0 - f, g.lift_shape);
   const double lift = on * fade;
   return posture + lift * (j == LimbJoint::Distal ? g.elbow_lift : g.abd_lift);
 }

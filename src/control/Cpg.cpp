@@ -58,7 +58,8 @@ double Cpg::calcPhase(const CpgState& s, Limb i) const {
   double phase = theta / (2 * M_PI);
   if (phase < 0) phase += 1.0;
   // atan2 puts stance (y > 0) in [0, 0.5) and swing in [0.5, 1).
-  return phase >= 1.0 ? 0.0 : phase;
+  // phase == 1.0 only by rounding (y < 0 tiny, end of swing): stay in swing.
+  return phase >= 1.0 ? std::nextafter(1.0, 0.0) : phase;
 }
 
 Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, double horizon) const {
@@ -83,11 +84,11 @@ Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, d
   return r;
 }
 
-CpgState Cpg::trotStart(const CpgParams& p) {
+CpgState Cpg::trotStart(const CpgParams& p, double kStartScale) {
   // On the trot orbit at x = 0, so every flexion target starts at its posture: the
   // diagonal pair (left arm, right leg) in mid-stance, the other pair in mid-swing.
   CpgState s;
-  const double yStance = p.mu * std::sqrt(p.k_stance), ySwing = -p.mu * std::sqrt(p.k_swing);
+  const double yStance = kStartScale * p.mu * std::sqrt(p.k_stance), ySwing = -kStartScale * p.mu * std::sqrt(p.k_swing);
   s[index(Limb::LeftArm)] = {0.0, yStance};
   s[index(Limb::RightLeg)] = {0.0, yStance};
   s[index(Limb::RightArm)] = {0.0, ySwing};

@@ -40,7 +40,8 @@ class Cpg {
 
   // The default start: on the trot orbit at x = 0 (targets at posture), left arm and
   // right leg in mid-stance, the others in mid-swing.
-  static CpgState trotStart(const CpgParams& p);
+  // `scale` < 1 starts inside the limit cycle: the gait then grows in smoothly.
+  static CpgState trotStart(const CpgParams& p, double scale = 1.0);
 
   const CpgParams& params() const { return *p_; }
 

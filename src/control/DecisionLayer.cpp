@@ -93,7 +93,8 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
   // consistent with it, so the hand meets the ground when it naturally would.
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
-  const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), land.z());
+  const double z = p_->decision.aim_at_ground > 0.5 ? model_.contact.hand_radius - p_->decision.press_depth : land.z();
+  const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), z);
   return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
 }
 

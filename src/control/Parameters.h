@@ -14,8 +14,8 @@ struct CpgParams {
   double nu = 0.3;         // energy damping (convergence speed to the limit cycle)
   double beta = 5;         // extra damping near x = 0, shapes the trajectory
   double sigma = 50;       // width of that extra damping
-  double c1 = 1;           // contralateral anti-phase coupling
-  double c2 = 1;           // diagonal in-phase coupling
+  double c1 = 1.0;  // contralateral anti-phase coupling
+  double c2 = 1.0;  // diagonal in-phase coupling
 };
 
 // How the oscillators drive the joints and lift the hands (paper, section IV).
@@ -29,9 +29,10 @@ struct GaitParams {
   double elbow_lift = 1.0;    // rad added to the elbow at the start of swing
   double abd_lift = 0.2;      // rad added to shoulder abduction (EPFL: ~+0.2 rad)
   double lift_sharpness = 20; // s/rad: the lift switches on with swing (like b of eq. 3)
-  // A linear fade let the hand touch mid-swing and bounce (2 contacts a step); 0.4 keeps
-  // it up until late swing: one clean contact a step, ~1.5 cm of slip per stance.
-  double lift_shape = 0.3;    // exponent of the fade: < 1 keeps the hand up longer
+  // A linear fade let the hand touch mid-swing and bounce (2 contacts a step); the fade
+  // 1 - (1 - f)^p with p = 6 keeps it up until late swing and still lands it smoothly.
+  double lift_shape = 6;         // p of the fade: > 1 keeps the hand up longer
+  double start_amplitude = 1.0;  // fraction of the limit cycle the oscillators start on
 };
 
 // Discrete primitive, eq. 5.
@@ -50,6 +51,7 @@ struct DecisionParams {
   double touch_time = 0.5;           // s of continuous contact within the radius = reached
   double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
   double press_depth = 0.005;        // m: when holding, IK aims the hand this far below the surface
+  double aim_at_ground = 0;          // 1: IK aims at the mark on the ground, 0: at the natural landing height
   double freeze_on_touchdown = 1;    // 1: at touchdown the discrete goal becomes its current output
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   double update_dt = 0.005;          // s between IK goal updates

@@ -279,7 +279,11 @@ void CrawlerSystem::setCommand(const JointCommand& command) { impl_->command = c
 void CrawlerSystem::step() {
   Impl& I = *impl_;
   ++I.steps;
-  I.integrator->stepTo(static_cast<double>(I.steps) * I.options.step);
+  const double tEnd = static_cast<double>(I.steps) * I.options.step;
+  // The first stepTo() after initialize() returns StartOfContinuousInterval without
+  // advancing; step until the time is really reached.
+  while (I.integrator->stepTo(tEnd) == Integrator::StartOfContinuousInterval) {
+  }
   I.updateFrictionState(I.options.step);
 }
 

@@ -15,7 +15,7 @@ Simulation::Simulation(const RobotModel& model, ControllerParams* params, const 
 
 void Simulation::initialize() {
   physics_.initialize();
-  controller_.reset(Cpg::trotStart(controller_.params().cpg));
+  controller_.reset(Cpg::trotStart(controller_.params().cpg, controller_.params().gait.start_amplitude));
   physics_.setCommand(controller_.getCommand());
   physics_.readSensors(sensors_);
   metrics_ = GaitMetrics{};
