@@ -48,6 +48,7 @@ add_library(crawlsim_core STATIC
   src/sim/TrajectoryLog.cpp
   src/sim/RunSummary.cpp
   src/app/RunCommand.cpp
+  src/app/FigureData.cpp
 )
 target_include_directories(crawlsim_core PUBLIC src bindings)
 target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})

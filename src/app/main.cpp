@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app/FigureData.h"
 #include "app/RunCommand.h"
 
 #ifndef CRAWLSIM_VERSION
@@ -27,6 +28,14 @@ int main(int argc, char** argv) {
   runCmd->add_flag("--quiet", run.quiet, "No progress line");
   runCmd->add_flag("--viz", run.viz, "Show the 3D view (needs a display)");
 
+  std::string figOut;
+  double figGamma = 5.0;
+  auto* figCmd = app.add_subcommand("figure-data", "Write the data of a paper figure that needs no robot");
+  auto* discCmd = figCmd->add_subcommand("discrete", "Fig. 5: the discrete primitive on g = 0.1 [2,4] s, -0.2 [4,8] s");
+  discCmd->add_option("--out", figOut, "CSV file (t,u,v,g)")->required();
+  discCmd->add_option("--gamma", figGamma, "discrete.gamma (1/s)")->check(CLI::Range(0.5, 200.0));
+  figCmd->require_subcommand(1);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -39,5 +48,6 @@ int main(int argc, char** argv) {
     if (*seedOpt) run.seed = seed;
     return runScenario(run);
   }
+  if (discCmd->parsed()) return writeDiscreteFigureData(figOut, figGamma, 10.0, 0.001);
   return kExitBadInput;
 }
