@@ -66,7 +66,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
       d.step(h, params_->discrete.gamma, params_->discrete.max_delta);
     }
   }
-  t_ += h;
+  t_ = sensors.time;  // the physics clock (steps x h): no drift from summing h
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;

@@ -303,7 +303,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
           updateGoal(ctx, h, true);
           task.next_update = ctx.t + p_->decision.update_dt;
         }
-        if (m.reached && shouldRelease(ctx, m, h, task)) {
+        if ((m.reached || release_before_reached) && shouldRelease(ctx, m, h, task)) {
           release(ctx, h, m.reached ? "reached" : "released by rule");
         } else if (swingStarted) {
           release(ctx, h, m.reached ? "end of stance" : "swing began before the touch time");

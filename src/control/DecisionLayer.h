@@ -67,6 +67,9 @@ class DecisionLayer {
   std::function<bool(const Context&, const Mark&, Hand)> isReachable;
   // Release the goal now? Default: after the touch time, or at swing when holding.
   std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
+  // false (the paper): shouldRelease is consulted only once the mark is reached. A
+  // replaced rule may release earlier (the mark then stays unreached).
+  bool release_before_reached = false;
 
   // Shared computations, public for rules and tests.
   // Torso-frame IK target of a mark (hand centre press_depth below the surface), seen
