@@ -14,6 +14,34 @@ namespace {
 
 constexpr int kHookEvery = 1000;  // instructions between budget checks
 
+// Stand-in for a function the sandbox removed: a clear error instead of "call a nil value".
+int refused(lua_State* L) {
+  return luaL_error(L, "%s is not available in crawlsim scripts (sandbox: %s)", lua_tostring(L, lua_upvalueindex(1)),
+                    lua_tostring(L, lua_upvalueindex(2)));
+}
+
+void pushRefused(lua_State* L, const char* name, const char* why) {
+  lua_pushstring(L, name);
+  lua_pushstring(L, why);
+  lua_pushcclosure(L, refused, 2);
+}
+
+// Libraries the sandbox leaves out. Reading one of these globals raises an error that
+// says so (any other unset global still reads as nil).
+constexpr const char* kAbsentLibs[] = {"io", "os", "package", "debug"};
+
+int globalsIndex(lua_State* L) {
+  if (lua_type(L, 2) == LUA_TSTRING) {
+    const char* k = lua_tostring(L, 2);
+    for (const char* lib : kAbsentLibs)
+      if (std::strcmp(k, lib) == 0)
+        return luaL_error(L, "the '%s' library is not available in crawlsim scripts (sandbox: only base, table, "
+                             "string, math, utf8 and coroutine)", k);
+  }
+  return 0;
+}
+
+
 int messageHandler(lua_State* L) {
   const char* msg = lua_tostring(L, 1);
   if (msg == nullptr) {
@@ -61,8 +89,13 @@ int safeRequire(lua_State* L) {
   for (const char* p = name; *p; ++p) {
     char c = *p;
     bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-    if (!ok) return luaL_error(L, "require '%s': module names may hold only letters, digits and '_'", name);
+    if (!ok)
+      return luaL_error(L, "require '%s' refused: module names may hold only letters, digits and '_' (no paths: "
+                           "modules come from the scenario library folder only)", name);
   }
+  for (const char* lib : kAbsentLibs)
+    if (std::strcmp(name, lib) == 0)
+      return luaL_error(L, "require '%s' refused: the '%s' library is not available in crawlsim scripts (sandbox)", name, name);
   lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.moddir");
   const char* dir = lua_tostring(L, -1);
   lua_pop(L, 1);
@@ -139,9 +172,15 @@ LuaSandbox::LuaSandbox(SandboxLimits limits, std::uint64_t seed) : limits_(limit
   }
   // Base functions that reach the file system or load bytecode go.
   for (const char* name : {"dofile", "loadfile"}) {
-    lua_pushnil(L_);
+    pushRefused(L_, name, "no file access; use require for helper modules of the scenario library");
     lua_setglobal(L_, name);
   }
+  lua_pushglobaltable(L_);
+  lua_newtable(L_);
+  lua_pushcfunction(L_, globalsIndex);
+  lua_setfield(L_, -2, "__index");
+  lua_setmetatable(L_, -2);
+  lua_pop(L_, 1);
   lua_pushcfunction(L_, safeLoad);
   lua_setglobal(L_, "load");
   lua_newtable(L_);
@@ -152,7 +191,7 @@ LuaSandbox::LuaSandbox(SandboxLimits limits, std::uint64_t seed) : limits_(limit
   lua_setglobal(L_, "require");
   // string.dump would hand out bytecode: remove it.
   lua_getglobal(L_, "string");
-  lua_pushnil(L_);
+  pushRefused(L_, "string.dump", "no bytecode");
   lua_setfield(L_, -2, "dump");
   lua_pop(L_, 1);
   seedRandom(seed);

@@ -55,6 +55,7 @@ int l_scenario(lua_State* L) {
 // mark{ id=, x=, y=, radius=0.03, hand="left"|"right" }
 int l_mark(lua_State* L) {
   auto& a = api(L);
+  if (a.inRule()) return luaL_error(L, "mark{} cannot be called inside a decision rule (use at() or on())");
   luaL_checktype(L, 1, LUA_TTABLE);
   Mark m;
   try {
@@ -74,6 +75,15 @@ int l_mark(lua_State* L) {
   }
   a.addMark(m);
   return 0;
+}
+
+// remove_mark(id) -> true if a mark with that id was pending or active (it becomes inactive).
+int l_remove_mark(lua_State* L) {
+  auto& a = api(L);
+  const std::string id = luaL_checkstring(L, 1);
+  if (a.inRule()) return luaL_error(L, "remove_mark() cannot be called inside a decision rule (use at() or on())");
+  lua_pushboolean(L, a.removeMark(id));
+  return 1;
 }
 
 // at(t, fn): fn runs once when simulated time reaches t.
@@ -171,7 +181,10 @@ int l_sim_index(lua_State* L) {
   }
   lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");
   if (lua_getfield(L, -1, key.c_str()) != LUA_TNIL) return 1;
-  return luaL_error(L, "unknown field sim.%s (known: time, torso, mark, fell, distance)", key.c_str());
+  std::vector<std::string> known = {"time", "torso", "mark", "fell", "distance", "events"};
+  std::string hint = nearestName(key, known);
+  return luaL_error(L, "unknown field sim.%s%s (known: time, torso, mark, fell, distance, events)", key.c_str(),
+                    hint.empty() ? "" : (" (did you mean sim." + hint + "?)").c_str());
 }
 
 // sim.torso() -> {x, y, z}; sim.mark(id) -> table or nil; sim.fell(); sim.distance()
@@ -204,6 +217,10 @@ int l_sim_mark(lua_State* L) {
     if (m.error_m) lua_pushnumber(L, *m.error_m), lua_setfield(L, -2, "error_m");
     if (m.touchdown_s) lua_pushnumber(L, *m.touchdown_s), lua_setfield(L, -2, "touchdown_s");
     if (m.reach_start_s) lua_pushnumber(L, *m.reach_start_s), lua_setfield(L, -2, "reach_start_s");
+    if (m.reached_s) lua_pushnumber(L, *m.reached_s), lua_setfield(L, -2, "reached_s");
+    if (auto r = a.releasedAt(m.id)) lua_pushnumber(L, *r), lua_setfield(L, -2, "released_s");
+    lua_pushnumber(L, m.radius), lua_setfield(L, -2, "radius");
+    lua_pushinteger(L, m.attempts), lua_setfield(L, -2, "attempts");
     return 1;
   }
   lua_pushnil(L);
@@ -258,6 +275,77 @@ int l_expect(lua_State* L) {
   return 0;
 }
 
+// sim.events() -> { {t=, event=, mark=, hand=, error_m=, detail=}, ... } in order.
+int l_sim_events(lua_State* L) {
+  const auto& evs = api(L).events();
+  lua_createtable(L, static_cast<int>(evs.size()), 0);
+  lua_Integer i = 1;
+  for (const auto& e : evs) {
+    lua_createtable(L, 0, 6);
+    lua_pushnumber(L, e.t), lua_setfield(L, -2, "t");
+    lua_pushstring(L, toString(e.kind)), lua_setfield(L, -2, "event");
+    lua_pushstring(L, e.mark.c_str()), lua_setfield(L, -2, "mark");
+    lua_pushstring(L, std::string(handName(e.hand)).c_str()), lua_setfield(L, -2, "hand");
+    lua_pushnumber(L, e.error_m), lua_setfield(L, -2, "error_m");
+    lua_pushstring(L, e.detail.c_str()), lua_setfield(L, -2, "detail");
+    lua_rawseti(L, -2, i++);
+  }
+  return 1;
+}
+
+// on(event, fn)
+int l_on(lua_State* L) {
+  auto& a = api(L);
+  std::string name = luaL_checkstring(L, 1);
+  const auto& names = ScenarioApi::eventNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string hint = nearestName(name, names);
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    return luaL_error(L, "on(): unknown event \"%s\"%s (known: %s)", name.c_str(),
+                      hint.empty() ? "" : (" (did you mean \"" + hint + "\"?)").c_str(), known.c_str());
+  }
+  luaL_checktype(L, 2, LUA_TFUNCTION);
+  lua_pushvalue(L, 2);
+  a.addHandler(name, luaL_ref(L, LUA_REGISTRYINDEX));
+  return 0;
+}
+
+int ruleIndexOf(lua_State* L, const std::string& key) {
+  const auto& names = ScenarioApi::ruleNames();
+  for (int i = 0; i < ScenarioApi::kNumRules; ++i)
+    if (key == names[i]) return i;
+  std::vector<std::string> known(names.begin(), names.end());
+  std::string hint = nearestName(key, known);
+  return luaL_error(L, "unknown rule rules.%s%s (known: can_start_reach, choose_hand, is_reachable, release)", key.c_str(),
+                    hint.empty() ? "" : (" (did you mean rules." + hint + "?)").c_str());
+}
+
+// rules.NAME -> the Lua function that replaced the rule, or nil (the default).
+int l_rules_index(lua_State* L) {
+  auto& a = api(L);
+  const int r = ruleIndexOf(L, luaL_checkstring(L, 2));
+  if (a.ruleRef(r) == LUA_NOREF) lua_pushnil(L);
+  else lua_rawgeti(L, LUA_REGISTRYINDEX, a.ruleRef(r));
+  return 1;
+}
+
+// rules.NAME = fn | nil
+int l_rules_newindex(lua_State* L) {
+  auto& a = api(L);
+  const char* key = luaL_checkstring(L, 2);
+  const int r = ruleIndexOf(L, key);
+  if (lua_isnil(L, 3)) {
+    a.setRule(r, LUA_NOREF);
+    return 0;
+  }
+  if (lua_type(L, 3) != LUA_TFUNCTION)
+    return luaL_error(L, "rules.%s must be a function or nil (the default rule), got %s", key, luaL_typename(L, 3));
+  lua_pushvalue(L, 3);
+  a.setRule(r, luaL_ref(L, LUA_REGISTRYINDEX));
+  return 0;
+}
+
 int l_readonly(lua_State* L) {
   return luaL_error(L, "sim.%s is read-only", luaL_checkstring(L, 2));
 }
@@ -265,6 +353,7 @@ int l_readonly(lua_State* L) {
 }  // namespace
 
 ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), params_(params) {
+  rule_refs_.fill(LUA_NOREF);
   installGlobals();
 }
 
@@ -273,7 +362,8 @@ ScenarioApi::~ScenarioApi() = default;
 void ScenarioApi::installGlobals() {
   lua_State* L = lua_.get();
   const std::pair<const char*, lua_CFunction> fns[] = {
-      {"scenario", l_scenario}, {"mark", l_mark}, {"at", l_at}, {"every", l_every}};
+      {"scenario", l_scenario}, {"mark", l_mark}, {"at", l_at}, {"every", l_every}, {"on", l_on},
+      {"remove_mark", l_remove_mark}};
   for (auto [name, fn] : fns) {
     lua_pushlightuserdata(L, this);
     lua_pushcclosure(L, fn, 1);
@@ -294,7 +384,8 @@ void ScenarioApi::installGlobals() {
   lua_setglobal(L, "sim");
   lua_newtable(L);  // sim's functions, looked up by l_sim_index
   const std::pair<const char*, lua_CFunction> simFns[] = {
-      {"torso", l_sim_torso}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance}};
+      {"torso", l_sim_torso}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance},
+      {"events", l_sim_events}};
   for (auto [name, fn] : simFns) {
     lua_pushlightuserdata(L, this);
     lua_pushcclosure(L, fn, 1);
@@ -315,6 +406,19 @@ void ScenarioApi::installGlobals() {
     lua_setfield(L, -2, name);
   }
   lua_setglobal(L, "expect");
+  // rules: replaceable decision rules
+  lua_newtable(L);
+  lua_newtable(L);
+  lua_pushlightuserdata(L, this);
+  lua_pushcclosure(L, l_rules_index, 1);
+  lua_setfield(L, -2, "__index");
+  lua_pushlightuserdata(L, this);
+  lua_pushcclosure(L, l_rules_newindex, 1);
+  lua_setfield(L, -2, "__newindex");
+  lua_pushstring(L, "rules");
+  lua_setfield(L, -2, "__metatable");
+  lua_setmetatable(L, -2);
+  lua_setglobal(L, "rules");
 }
 
 std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {
@@ -424,6 +528,7 @@ void ScenarioApi::attach(Simulation* sim) {
   sim_ = sim;
   if (sim_) {
     for (const auto& m : pending_marks_) sim_->controller().decision().addMark(m);
+    installRules();
   }
 }
 
@@ -438,6 +543,16 @@ void ScenarioApi::addMark(const Mark& in) {
     }
   if (sim_) sim_->controller().decision().addMark(m);
   else pending_marks_.push_back(m);
+}
+
+bool ScenarioApi::removeMark(const std::string& id) {
+  if (sim_) return sim_->controller().decision().removeMark(id);
+  for (auto it = pending_marks_.begin(); it != pending_marks_.end(); ++it)
+    if (it->id == id) {
+      pending_marks_.erase(it);
+      return true;
+    }
+  return false;
 }
 
 void ScenarioApi::addTimer(double first, double period, int ref) {
@@ -481,6 +596,196 @@ void ScenarioApi::runDue() {
   }
   next_due_ = 1e300;
   for (const auto& t : timers_) next_due_ = std::min(next_due_, t.next);
+}
+
+namespace {
+
+std::string timeContext(const std::string& what, double t) {
+  std::ostringstream ctx;
+  ctx.setf(std::ios::fixed);
+  ctx.precision(3);
+  ctx << what << " at t=" << t << " s";
+  return ctx.str();
+}
+
+void pushMarkTable(lua_State* L, const Mark& m) {
+  lua_createtable(L, 0, 5);
+  lua_pushstring(L, m.id.c_str()), lua_setfield(L, -2, "id");
+  lua_pushnumber(L, m.x), lua_setfield(L, -2, "x");
+  lua_pushnumber(L, m.y), lua_setfield(L, -2, "y");
+  lua_pushnumber(L, m.radius), lua_setfield(L, -2, "radius");
+  if (m.hand) lua_pushstring(L, std::string(handName(*m.hand)).c_str()), lua_setfield(L, -2, "hand");
+}
+
+void pushHand(lua_State* L, Hand h) { lua_pushstring(L, std::string(handName(h)).c_str()); }
+
+// A boolean rule's result: true/false, or nil = ask the default rule.
+std::optional<bool> popBoolResult(lua_State* L, const std::string& ctx, const char* rule) {
+  std::optional<bool> out;
+  if (lua_isboolean(L, -1)) {
+    out = lua_toboolean(L, -1) != 0;
+  } else if (!lua_isnil(L, -1)) {
+    const std::string type = luaL_typename(L, -1);
+    lua_pop(L, 1);
+    throw LuaError(ctx + ": rules." + rule + " must return a boolean (or nil for the default rule), got " + type);
+  }
+  lua_pop(L, 1);
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& ScenarioApi::eventNames() {
+  static const std::vector<std::string> names = {"stance",  "swing",   "reach_start", "touchdown",
+                                                 "reached", "released", "fall"};
+  return names;
+}
+
+const std::array<const char*, ScenarioApi::kNumRules>& ScenarioApi::ruleNames() {
+  static const std::array<const char*, kNumRules> names = {"can_start_reach", "choose_hand", "is_reachable", "release"};
+  return names;
+}
+
+void ScenarioApi::setRule(int rule, int ref) {
+  if (rule_refs_[rule] != LUA_NOREF) luaL_unref(lua_.get(), LUA_REGISTRYINDEX, rule_refs_[rule]);
+  rule_refs_[rule] = ref;
+  if (sim_ && rule == kRelease) sim_->controller().decision().release_before_reached = ref != LUA_NOREF;
+}
+
+std::optional<double> ScenarioApi::releasedAt(const std::string& mark) const {
+  auto it = released_s_.find(mark);
+  if (it == released_s_.end()) return std::nullopt;
+  return it->second;
+}
+
+void ScenarioApi::callRule(int nargs, const std::string& what) {
+  in_rule_ = true;
+  try {
+    lua_.protectedCall(nargs, 1, what);
+  } catch (...) {
+    in_rule_ = false;
+    throw;
+  }
+  in_rule_ = false;
+}
+
+void ScenarioApi::installRules() {
+  using Ctx = DecisionLayer::Context;
+  DecisionLayer& d = sim_->controller().decision();
+  d.release_before_reached = rule_refs_[kRelease] != LUA_NOREF;
+  auto defCan = d.canStartReach;
+  auto defChoose = d.chooseHand;
+  auto defReachable = d.isReachable;
+  auto defRelease = d.shouldRelease;
+  d.canStartReach = [this, defCan, &d](const Ctx& ctx, Hand h) {
+    const int ref = rule_refs_[kCanStartReach];
+    if (ref == LUA_NOREF) return defCan(ctx, h);
+    lua_State* L = lua_.get();
+    const std::string where = timeContext("rules.can_start_reach", ctx.t);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    pushHand(L, h);
+    lua_pushnumber(L, d.calcSwingProgress(ctx, h));
+    callRule(2, where);
+    auto r = popBoolResult(L, where, "can_start_reach");
+    return r ? *r : defCan(ctx, h);
+  };
+  d.chooseHand = [this, defChoose](const Ctx& ctx, const Mark& m) {
+    const int ref = rule_refs_[kChooseHand];
+    if (ref == LUA_NOREF) return defChoose(ctx, m);
+    lua_State* L = lua_.get();
+    const std::string where = timeContext("rules.choose_hand", ctx.t);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    pushMarkTable(L, m);
+    callRule(1, where);
+    if (lua_isnil(L, -1)) {
+      lua_pop(L, 1);
+      return defChoose(ctx, m);
+    }
+    const char* s = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : nullptr;
+    const std::string v = s ? s : "";
+    const std::string type = luaL_typename(L, -1);
+    lua_pop(L, 1);
+    if (v == "left") return Hand::Left;
+    if (v == "right") return Hand::Right;
+    throw LuaError(where + ": rules.choose_hand must return \"left\", \"right\" or nil (the default rule), got " +
+                   (s ? "\"" + v + "\"" : type));
+  };
+  d.isReachable = [this, defReachable](const Ctx& ctx, const Mark& m, Hand h) {
+    const int ref = rule_refs_[kIsReachable];
+    if (ref == LUA_NOREF) return defReachable(ctx, m, h);
+    lua_State* L = lua_.get();
+    const std::string where = timeContext("rules.is_reachable", ctx.t);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    pushMarkTable(L, m);
+    pushHand(L, h);
+    callRule(2, where);
+    auto r = popBoolResult(L, where, "is_reachable");
+    return r ? *r : defReachable(ctx, m, h);
+  };
+  d.shouldRelease = [this, defRelease](const Ctx& ctx, const Mark& m, Hand h, const DecisionLayer::HandTask& task) {
+    const int ref = rule_refs_[kRelease];
+    if (ref == LUA_NOREF) return defRelease(ctx, m, h, task);
+    lua_State* L = lua_.get();
+    const std::string where = timeContext("rules.release", ctx.t);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    pushMarkTable(L, m);
+    pushHand(L, h);
+    lua_pushnumber(L, task.contact_time);
+    callRule(3, where);
+    auto r = popBoolResult(L, where, "release");
+    if (r) return *r;
+    return m.reached && defRelease(ctx, m, h, task);  // the default only once reached
+  };
+}
+
+void ScenarioApi::callHandlers(const std::string& event, const std::function<int(lua_State*)>& push) {
+  auto it = handlers_.find(event);
+  if (it == handlers_.end()) return;
+  const std::vector<int> refs = it->second;  // a handler may add handlers
+  lua_State* L = lua_.get();
+  const std::string where = timeContext("on(\"" + event + "\")", currentTime());
+  for (int ref : refs) {
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    const int n = push(L);
+    lua_.protectedCall(n, 0, where);
+  }
+}
+
+void ScenarioApi::onStep(const std::vector<ReachEvent>& evs) {
+  for (const auto& e : evs) {
+    events_.push_back(e);
+    if (e.kind == ReachEvent::Kind::Released) released_s_[e.mark] = e.t;
+  }
+  if (!sim_) return;
+  for (const auto& e : evs) {
+    callHandlers(toString(e.kind), [&e](lua_State* L) {
+      lua_pushstring(L, e.mark.c_str());
+      pushHand(L, e.hand);
+      lua_pushnumber(L, e.error_m);
+      return 3;
+    });
+  }
+  const CpgState& cs = sim_->controller().getCpgState();
+  for (int i = 0; i < kNumLimbs; ++i) {
+    const bool stance = Cpg::inStance(cs[i]);
+    const bool changed = stance_known_ && stance != was_stance_[i];
+    was_stance_[i] = stance;
+    if (!changed) continue;
+    callHandlers(stance ? "stance" : "swing", [i](lua_State* L) {
+      lua_pushstring(L, std::string(kLimbNames[i]).c_str());
+      return 1;
+    });
+  }
+  stance_known_ = true;
+  const auto& met = sim_->metrics();
+  if (!fall_fired_ && met.fell()) {
+    fall_fired_ = true;
+    callHandlers("fall", [&met](lua_State* L) {
+      lua_pushnumber(L, met.fallTime().value_or(0.0));
+      lua_pushstring(L, met.fallReason().c_str());
+      return 2;
+    });
+  }
 }
 
 }  // namespace crawlsim

@@ -2,8 +2,11 @@
 // The scenario language: Lua globals scenario{}, mark{}, at(), every(), the live parameter
 // tables (cpg, gait, discrete, decision) and read-only sim state. It collects the
 // configuration while the script loads, then drives timers while the simulation runs.
+#include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +48,30 @@ class ScenarioApi {
   // A --seed given on the command line wins over scenario{seed=}.
   void setSeedOverride(std::uint64_t seed) { seed_override_ = seed; }
   std::optional<std::uint64_t> seedOverride() const { return seed_override_; }
+  // After each simulation step: the decision layer's events of that step (RunCommand
+  // drains takeEvents() and hands them here as well as to events.csv). Records them for
+  // sim.events(), then fires the on() callbacks: reach events, stance/swing per limb
+  // (sign change of the CPG's y), fall (once). Throws LuaError.
+  void onStep(const std::vector<ReachEvent>& events);
+  // Every event recorded so far (sim.events()).
+  const std::vector<ReachEvent>& events() const { return events_; }
+
+  // Event names accepted by on().
+  static const std::vector<std::string>& eventNames();
+  void addHandler(const std::string& event, int ref) { handlers_[event].push_back(ref); }
+  bool hasHandlers() const { return !handlers_.empty(); }
+
+  // Decision rules replaced from Lua (rules.choose_hand = fn); LUA_NOREF = the default.
+  enum Rule { kCanStartReach = 0, kChooseHand, kIsReachable, kRelease, kNumRules };
+  static const std::array<const char*, kNumRules>& ruleNames();
+  void setRule(int rule, int ref);  // ref LUA_NOREF restores the default
+  int ruleRef(int rule) const { return rule_refs_[rule]; }
+  bool inRule() const { return in_rule_; }
+  // Calls the Lua function below nargs arguments as decision rule `what` (flags in_rule_).
+  void callRule(int nargs, const std::string& what);
+  // The release time of a mark's last release event, if any.
+  std::optional<double> releasedAt(const std::string& mark) const;
+
   // Checks every expect.* claim against the finished run.
   std::vector<Expectation> evaluateExpectations(bool ran_to_end);
 
@@ -68,6 +95,7 @@ class ScenarioApi {
   };
   void addTimer(double first, double period, int ref);
   void addMark(const Mark& m);
+  bool removeMark(const std::string& id);
   Simulation* simulation() { return sim_; }
   ControllerParams& params() { return params_; }
   LuaSandbox& lua() { return lua_; }
@@ -77,6 +105,8 @@ class ScenarioApi {
  private:
   void installGlobals();
   void installParamTable(const std::string& group);
+  void installRules();   // wraps the decision layer's rules (attach)
+  void callHandlers(const std::string& event, const std::function<int(lua_State*)>& push);
 
   LuaSandbox& lua_;
   ControllerParams& params_;
@@ -89,6 +119,14 @@ class ScenarioApi {
   long seq_ = 0;
   Simulation* sim_ = nullptr;
   bool loading_ = false;
+  bool in_rule_ = false;  // a decision rule runs: the marks must not change under it
+  std::vector<ReachEvent> events_;
+  std::map<std::string, double> released_s_;
+  std::map<std::string, std::vector<int>> handlers_;
+  std::array<int, kNumRules> rule_refs_{};
+  std::array<bool, kNumLimbs> was_stance_{};
+  bool stance_known_ = false;
+  bool fall_fired_ = false;
 };
 
 }  // namespace crawlsim

@@ -130,12 +130,16 @@ int runScenario(const RunRequest& req) {
   api.attach(&sim);
   std::FILE* events = std::fopen((out / "events.csv").string().c_str(), "wb");
   if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
-  auto writeEvents = [&] {
-    for (const auto& e : sim.controller().decision().takeEvents()) {
+  // The decision layer's events go to events.csv and, during the run, to the scenario
+  // (sim.events(), on() callbacks, stance/swing/fall detection).
+  auto writeEvents = [&](bool dispatch) {
+    const auto evs = sim.controller().decision().takeEvents();
+    for (const auto& e : evs) {
       if (!events) continue;
       std::fputs(fmt::format("{:.4f},{},{},{},{:.5f},{}\n", e.t, toString(e.kind), e.mark, handName(e.hand), e.error_m,
                              e.detail).c_str(), events);
     }
+    if (dispatch) api.onStep(evs);
   };
   try {
     log.open((out / "trajectory.csv").string());
@@ -158,7 +162,7 @@ int runScenario(const RunRequest& req) {
     log.append(sim);
     for (long n = 1; n <= totalSteps && !g_interrupted; ++n) {
       sim.step();
-      writeEvents();
+      writeEvents(true);
       api.runDue();
       if (n % logEvery == 0) log.append(sim);
       if ((n & 255) == 0) progress.update(sim, cfg.duration, wall());
@@ -179,7 +183,7 @@ int runScenario(const RunRequest& req) {
   g_sandbox = nullptr;
   progress.finish();
   log.close();
-  writeEvents();
+  writeEvents(false);
   if (events) std::fclose(events);
 
   // 3. Outputs.

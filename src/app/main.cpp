@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/FigureData.h"
+#include "app/ReplCommand.h"
 #include "app/RunCommand.h"
 
 #ifndef CRAWLSIM_VERSION
@@ -28,6 +29,11 @@ int main(int argc, char** argv) {
   runCmd->add_flag("--quiet", run.quiet, "No progress line");
   runCmd->add_flag("--viz", run.viz, "Show the 3D view (needs a display)");
 
+  ReplRequest repl;
+  auto* replCmd = app.add_subcommand("repl", "A Lua prompt beside the simulation (statements from stdin when it is not a terminal)");
+  replCmd->add_option("scenario", repl.scenario, "Scenario script to start from (optional)");
+  replCmd->add_flag("--viz", repl.viz, "Show the 3D view (needs a display)");
+
   std::string figOut;
   double figGamma = 5.0;
   auto* figCmd = app.add_subcommand("figure-data", "Write the data of a paper figure that needs no robot");
@@ -48,6 +54,7 @@ int main(int argc, char** argv) {
     if (*seedOpt) run.seed = seed;
     return runScenario(run);
   }
+  if (replCmd->parsed()) return runRepl(repl);
   if (discCmd->parsed()) return writeDiscreteFigureData(figOut, figGamma, 10.0, 0.001);
   return kExitBadInput;
 }

@@ -1,0 +1,18 @@
+-- A scripted decision rule: the mark asks for the left hand (so the paper's default rule
+-- gives it to the left hand), but rules.choose_hand sends the right hand instead. The mark
+-- lies 1 cm from the right hand's natural landing of crawl_only.lua (1.639, -0.071) at
+-- t = 5.27 s, out of the left hand's reach.
+scenario{ name = "right_hand_override", duration = 8.0, seed = 1 }
+mark{ id = "m1", x = 1.639, y = -0.081, hand = "left" }
+
+rules.choose_hand = function(mark)
+  if mark.id == "m1" then return "right" end
+  return nil  -- any other mark: the default rule
+end
+
+expect.reached("m1", 0.03)
+expect.that("m1 was taken by the right hand (the override took effect)", function()
+  local m = sim.mark("m1")
+  return m.reached and m.hand == "right"
+end)
+expect.no_fall()
