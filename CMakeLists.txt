@@ -21,6 +21,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 # The C++ build of Lua: Lua errors unwind C++ frames (destructors run).
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4-c++)
+# BSD line editor with a readline API (GNU readline is GPL-3): the REPL's line editing.
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 
 set(CRAWLSIM_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(CRAWLSIM_WERROR)
@@ -60,7 +62,7 @@ target_compile_definitions(crawlsim_core PUBLIC
 # Simbody through its imported targets: its headers come in as -isystem (no warnings).
 target_link_libraries(crawlsim_core PUBLIC
   SimTKsimbody SimTKmath SimTKcommon
-  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA)
+  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA PkgConfig::LIBEDIT)
 target_precompile_headers(crawlsim_core PRIVATE <Simbody.h>)
 
 add_executable(crawlsim src/app/main.cpp)

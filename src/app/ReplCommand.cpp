@@ -1,12 +1,20 @@
 #include "app/ReplCommand.h"
 
+#include <editline/readline.h>
 #include <lauxlib.h>
 #include <lua.h>
+#include <poll.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdlib>
+
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
+#include <cstring>
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
@@ -26,6 +34,8 @@ struct ReplSession {
   ScenarioApi* api = nullptr;
   Simulation* sim = nullptr;
   double step_limit = 3600;  // s per sim.step call
+  bool paused = false;       // real-time pacing (terminal mode only)
+  double speed = 1.0;        // simulated seconds per wall second
 };
 
 ReplSession& session(lua_State* L) { return *static_cast<ReplSession*>(lua_touserdata(L, lua_upvalueindex(1))); }
@@ -47,6 +57,26 @@ int l_step(lua_State* L) {
     return luaL_error(L, "%s", e.what());
   }
   lua_pushnumber(L, s.sim->getTime());
+  return 1;
+}
+
+// sim.pause(), sim.resume(), sim.speed([factor]): the real-time pacing of a terminal session.
+int l_pause(lua_State* L) {
+  session(L).paused = true;
+  return 0;
+}
+int l_resume(lua_State* L) {
+  session(L).paused = false;
+  return 0;
+}
+int l_speed(lua_State* L) {
+  auto& s = session(L);
+  if (!lua_isnoneornil(L, 1)) {
+    const double f = luaL_checknumber(L, 1);
+    if (!(f > 0 && f <= 100)) return luaL_error(L, "sim.speed(factor): factor must be in (0, 100], got %f", f);
+    s.speed = f;
+  }
+  lua_pushnumber(L, s.speed);
   return 1;
 }
 
@@ -91,7 +121,8 @@ int l_params(lua_State* L) {
 
 void installReplFunctions(lua_State* L, ReplSession* s) {
   lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");  // looked up by sim.__index
-  const std::pair<const char*, lua_CFunction> fns[] = {{"step", l_step}, {"reset", l_reset}, {"joint", l_joint}};
+  const std::pair<const char*, lua_CFunction> fns[] = {{"step", l_step},     {"reset", l_reset}, {"joint", l_joint},
+                                                       {"pause", l_pause},   {"resume", l_resume}, {"speed", l_speed}};
   for (auto [name, fn] : fns) {
     lua_pushlightuserdata(L, s);
     lua_pushcclosure(L, fn, 1);
@@ -134,6 +165,140 @@ Chunk compileLine(lua_State* L, const std::string& code, std::string& error) {
   return Chunk::Error;
 }
 
+// --- Terminal mode: libedit line editing, history, completion; the simulation advances
+// in real time between keystrokes. One thread owns Lua and the simulation: a finished
+// line is run from the line handler, between simulation steps, so nothing races.
+struct TerminalRepl {
+  LuaSandbox* lua = nullptr;
+  ReplSession* session = nullptr;
+  std::string buffer;
+  bool done = false;
+  std::vector<std::string> words;  // completion candidates
+};
+TerminalRepl* g_term = nullptr;
+
+// quit(): leaves a terminal session (libedit's callback mode does not report Ctrl-D).
+int l_quit(lua_State*) {
+  if (g_term) g_term->done = true;
+  return 0;
+}
+
+void runChunk(LuaSandbox& lua, std::string& buffer, bool& incomplete) {
+  lua_State* L = lua.get();
+  std::string error;
+  const int top = lua_gettop(L);
+  const Chunk c = compileLine(L, buffer, error);
+  incomplete = c == Chunk::Incomplete;
+  if (incomplete) return;
+  if (c == Chunk::Error) {
+    std::cout << error << std::endl;
+  } else {
+    try {
+      lua.protectedCall(0, LUA_MULTRET, "");
+      printResults(L, lua_gettop(L) - top);
+    } catch (const LuaError& e) {
+      std::cout << e.what() << std::endl;
+    }
+  }
+  lua_settop(L, top);
+  buffer.clear();
+}
+
+void onLine(char* line) {
+  TerminalRepl& t = *g_term;
+  if (line == nullptr) {  // Ctrl-D
+    t.done = true;
+    return;
+  }
+  if (*line) add_history(line);
+  t.buffer += t.buffer.empty() ? std::string(line) : "\n" + std::string(line);
+  std::free(line);
+  bool incomplete = false;
+  runChunk(*t.lua, t.buffer, incomplete);
+  rl_set_prompt(incomplete ? ">> " : "> ");
+}
+
+char* completionGenerator(const char* text, int state) {
+  static std::size_t next = 0;
+  if (state == 0) next = 0;
+  const std::string prefix = text;
+  while (next < g_term->words.size()) {
+    const std::string& w = g_term->words[next++];
+    if (w.compare(0, prefix.size(), prefix) == 0) return strdup(w.c_str());
+  }
+  return nullptr;
+}
+
+char** complete(const char* text, int, int) {
+  rl_attempted_completion_over = 1;  // no file-name completion
+  return rl_completion_matches(text, completionGenerator);
+}
+
+std::vector<std::string> completionWords() {
+  std::vector<std::string> w = {"quit()", "scenario", "mark", "remove_mark", "at", "every", "on", "rules", "expect", "params",
+                                "print", "sim.step", "sim.pause", "sim.resume", "sim.speed", "sim.reset", "sim.time",
+                                "sim.torso", "sim.mark", "sim.fell", "sim.distance", "sim.joint", "sim.events",
+                                "rules.choose_hand", "rules.release", "rules.can_start_reach", "rules.is_reachable",
+                                "expect.reached", "expect.no_fall", "expect.speed_at_least", "expect.distance_at_least",
+                                "expect.that"};
+  for (const auto& g : paramGroups()) w.push_back(g);
+  for (const auto& s : paramRegistry()) w.push_back(s.fullName());
+  for (auto j : kJointNames) w.push_back("\"" + std::string(j) + "\"");
+  return w;
+}
+
+int runTerminal(LuaSandbox& lua, ReplSession& s) {
+  TerminalRepl t;
+  t.lua = &lua;
+  t.session = &s;
+  t.words = completionWords();
+  g_term = &t;
+  const char* home = std::getenv("HOME");
+  const std::string historyFile = std::string(home ? home : ".") + "/.crawlsim_history";
+  read_history(historyFile.c_str());
+  rl_attempted_completion_function = complete;
+  rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/";
+  std::cout << "crawlsim repl: Lua 5.4 beside the simulation, running in real time.\n"
+               "  sim.pause() sim.resume() sim.speed(2) sim.step(s) sim.reset() params()  cpg.mu = 0.2 ...\n"
+               "  Tab completes names; quit() leaves.\n";
+  lua_register(lua.get(), "quit", l_quit);
+  rl_callback_handler_install("> ", onLine);
+  using Clock = std::chrono::steady_clock;
+  auto last = Clock::now();
+  double owed = 0;  // simulated seconds the real-time clock asks for
+  while (!t.done) {
+    pollfd p{STDIN_FILENO, POLLIN, 0};
+    if (poll(&p, 1, 5) > 0) rl_callback_read_char();
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - last).count();
+    last = now;
+    if (s.paused) {
+      owed = 0;
+      continue;
+    }
+    owed = std::min(owed + wall * s.speed, 0.1);  // never fall behind by more than 0.1 s
+    try {
+      while (owed >= s.sim->getStepSize()) {
+        s.sim->step();
+        s.sim->controller().decision().takeEvents();
+        s.api->runDue();
+        owed -= s.sim->getStepSize();
+      }
+    } catch (const std::exception& e) {
+      std::cout << "\n" << e.what() << "\nsimulation paused; sim.reset() starts again" << std::endl;
+      s.paused = true;
+      rl_forced_update_display();
+    }
+  }
+  rl_callback_handler_remove();
+  // libedit's write_history() only writes into an existing file.
+  if (!fs::exists(historyFile)) std::ofstream(historyFile).close();
+  write_history(historyFile.c_str());
+  std::cout << std::endl;
+  g_term = nullptr;
+  return kExitOk;
+}
+
 }  // namespace
 
 int runRepl(const ReplRequest& req) {
@@ -173,11 +338,10 @@ int runRepl(const ReplRequest& req) {
   installReplFunctions(L, &s);
 
   const bool tty = isatty(STDIN_FILENO);
-  if (tty && req.viz) std::cerr << "crawlsim: --viz is not available yet; carrying on without the 3D view\n";
-  if (tty) std::cout << "crawlsim repl: Lua 5.4 beside the simulation (t = 0). sim.step(s), params(), cpg.mu = ...\n";
+  if (req.viz) std::cerr << "crawlsim: --viz is not available yet; carrying on without the 3D view\n";
+  if (tty) return runTerminal(lua, s);
   std::string buffer, line;
   for (;;) {
-    if (tty) std::cout << (buffer.empty() ? "> " : ">> ") << std::flush;
     if (!std::getline(std::cin, line)) break;
     buffer += buffer.empty() ? line : "\n" + line;
     std::string error;
