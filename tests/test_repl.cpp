@@ -19,7 +19,9 @@ struct Result {
 };
 
 Result repl(const std::string& script, const std::string& args) {
-  const auto path = std::filesystem::temp_directory_path() / "crawlsim_repl_input.lua";
+  // One input file per test: ctest runs the tests of this file in parallel processes.
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const auto path = std::filesystem::temp_directory_path() / ("crawlsim_repl_" + test + ".lua");
   std::ofstream(path) << script;
   const std::string cmd = std::string(CRAWLSIM_EXE) + " repl " + args + " < " + path.string() + " 2>&1";
   Result r;
