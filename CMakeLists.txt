@@ -52,6 +52,7 @@ add_library(crawlsim_core STATIC
   src/app/RunCommand.cpp
   src/app/FigureData.cpp
   src/app/ReplCommand.cpp
+  src/app/SweepCommand.cpp
 )
 target_include_directories(crawlsim_core PUBLIC src bindings)
 target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})

@@ -1,10 +1,12 @@
 // crawlsim: one executable, subcommands per CONTRACT.md.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 
 #include "app/FigureData.h"
 #include "app/ReplCommand.h"
 #include "app/RunCommand.h"
+#include "app/SweepCommand.h"
 
 #ifndef CRAWLSIM_VERSION
 #define CRAWLSIM_VERSION "0.0.0"
@@ -34,6 +36,20 @@ int main(int argc, char** argv) {
   replCmd->add_option("scenario", repl.scenario, "Scenario script to start from (optional)");
   replCmd->add_flag("--viz", repl.viz, "Show the 3D view (needs a display)");
 
+  SweepRequest sweep;
+  std::string shard = "1/1";
+  auto* sweepCmd = app.add_subcommand("sweep", "Run every point of a sweep (independent, deterministic runs)");
+  sweepCmd->add_option("sweep", sweep.sweep_file, "Sweep script (Lua 5.4)")->required();
+  sweepCmd->add_option("--out", sweep.out_dir, "Output folder (results.csv, points/)")->required();
+  sweepCmd->add_option("--jobs", sweep.jobs, "Parallel runs (default: all cores)")->check(CLI::Range(1, 256));
+  sweepCmd->add_option("--shard", shard, "Run only the I-th of N disjoint slices, as I/N");
+  sweepCmd->add_flag("--quiet", sweep.quiet, "No progress bar");
+  std::vector<std::string> mergeDirs;
+  std::string mergeOut;
+  auto* mergeCmd = app.add_subcommand("sweep-merge", "Join the output folders of sweep shards");
+  mergeCmd->add_option("dirs", mergeDirs, "Shard output folders")->required();
+  mergeCmd->add_option("--out", mergeOut, "Merged output folder")->required();
+
   std::string figOut;
   double figGamma = 5.0;
   auto* figCmd = app.add_subcommand("figure-data", "Write the data of a paper figure that needs no robot");
@@ -55,6 +71,14 @@ int main(int argc, char** argv) {
     return runScenario(run);
   }
   if (replCmd->parsed()) return runRepl(repl);
+  if (sweepCmd->parsed()) {
+    if (std::sscanf(shard.c_str(), "%d/%d", &sweep.shard_index, &sweep.shard_count) != 2) {
+      std::cerr << "crawlsim: --shard must be I/N, got '" << shard << "'\n";
+      return kExitBadInput;
+    }
+    return runSweep(sweep);
+  }
+  if (mergeCmd->parsed()) return mergeSweeps(mergeDirs, mergeOut);
   if (discCmd->parsed()) return writeDiscreteFigureData(figOut, figGamma, 10.0, 0.001);
   return kExitBadInput;
 }
