@@ -52,6 +52,8 @@ add_library(crawlsim_core STATIC
   src/app/RunCommand.cpp
   src/app/FigureData.cpp
   src/app/ReplCommand.cpp
+  src/app/SnapshotCommand.cpp
+  src/viz/CrawlerView.cpp
   src/app/SweepCommand.cpp
 )
 target_include_directories(crawlsim_core PUBLIC src bindings)

@@ -23,6 +23,7 @@
 #include "model/ModelLoader.h"
 #include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
+#include "viz/CrawlerView.h"
 
 namespace fs = std::filesystem;
 
@@ -36,6 +37,7 @@ struct ReplSession {
   double step_limit = 3600;  // s per sim.step call
   bool paused = false;       // real-time pacing (terminal mode only)
   double speed = 1.0;        // simulated seconds per wall second
+  CrawlerView* view = nullptr;  // --viz (terminal mode: a frame every ~33 ms of wall time)
 };
 
 ReplSession& session(lua_State* L) { return *static_cast<ReplSession*>(lua_touserdata(L, lua_upvalueindex(1))); }
@@ -265,11 +267,13 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
   rl_callback_handler_install("> ", onLine);
   using Clock = std::chrono::steady_clock;
   auto last = Clock::now();
+  const auto start = last;
   double owed = 0;  // simulated seconds the real-time clock asks for
   while (!t.done) {
     pollfd p{STDIN_FILENO, POLLIN, 0};
     if (poll(&p, 1, 5) > 0) rl_callback_read_char();
     const auto now = Clock::now();
+    if (s.view) s.view->reportAt(std::chrono::duration<double>(now - start).count());
     const double wall = std::chrono::duration<double>(now - last).count();
     last = now;
     if (s.paused) {
@@ -338,7 +342,14 @@ int runRepl(const ReplRequest& req) {
   installReplFunctions(L, &s);
 
   const bool tty = isatty(STDIN_FILENO);
-  if (req.viz) std::cerr << "crawlsim: --viz is not available yet; carrying on without the 3D view\n";
+  std::unique_ptr<CrawlerView> view;
+  if (req.viz) {
+    CrawlerViewOptions vo;
+    vo.title = "crawlsim repl";
+    vo.sampling = false;  // frames are paced by the wall clock below
+    view = std::make_unique<CrawlerView>(sim, vo);
+    s.view = view.get();
+  }
   if (tty) return runTerminal(lua, s);
   std::string buffer, line;
   for (;;) {

@@ -15,6 +15,7 @@
 #include "sim/RunSummary.h"
 #include "sim/Simulation.h"
 #include "sim/TrajectoryLog.h"
+#include "viz/CrawlerView.h"
 
 namespace fs = std::filesystem;
 
@@ -128,6 +129,9 @@ int runScenario(const RunRequest& req) {
     return kExitBadInput;
   }
   api.attach(&sim);
+  // --viz: frames at ~30 Hz of simulated time, Sampling mode drops what the viewer can't show.
+  std::unique_ptr<CrawlerView> view;
+  if (req.viz) view = std::make_unique<CrawlerView>(sim);
   std::FILE* events = std::fopen((out / "events.csv").string().c_str(), "wb");
   if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
   // The decision layer's events go to events.csv and, during the run, to the scenario
@@ -165,6 +169,7 @@ int runScenario(const RunRequest& req) {
       writeEvents(true);
       api.runDue();
       if (n % logEvery == 0) log.append(sim);
+      if (view) view->reportAt(sim.getTime());
       if ((n & 255) == 0) progress.update(sim, cfg.duration, wall());
     }
     if (g_interrupted) {

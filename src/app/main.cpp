@@ -6,6 +6,7 @@
 #include "app/FigureData.h"
 #include "app/ReplCommand.h"
 #include "app/RunCommand.h"
+#include "app/SnapshotCommand.h"
 #include "app/SweepCommand.h"
 
 #ifndef CRAWLSIM_VERSION
@@ -50,6 +51,9 @@ int main(int argc, char** argv) {
   mergeCmd->add_option("dirs", mergeDirs, "Shard output folders")->required();
   mergeCmd->add_option("--out", mergeOut, "Merged output folder")->required();
 
+  SnapshotRequest snap;
+  auto* snapCmd = addSnapshotSubcommand(app, snap);
+
   std::string figOut;
   double figGamma = 5.0;
   auto* figCmd = app.add_subcommand("figure-data", "Write the data of a paper figure that needs no robot");
@@ -71,6 +75,7 @@ int main(int argc, char** argv) {
     return runScenario(run);
   }
   if (replCmd->parsed()) return runRepl(repl);
+  if (snapCmd->parsed()) return runSnapshot(snap, argc, argv);
   if (sweepCmd->parsed()) {
     if (std::sscanf(shard.c_str(), "%d/%d", &sweep.shard_index, &sweep.shard_count) != 2) {
       std::cerr << "crawlsim: --shard must be I/N, got '" << shard << "'\n";

@@ -1,0 +1,262 @@
+#include "app/SnapshotCommand.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "LuaSandbox.h"
+#include "ScenarioApi.h"
+#include "app/RunCommand.h"
+#include "model/ModelLoader.h"
+#include "sim/Simulation.h"
+#include "viz/CrawlerView.h"
+
+namespace fs = std::filesystem;
+
+namespace crawlsim {
+namespace {
+
+constexpr const char* kXvfbGuard = "CRAWLSIM_SNAPSHOT_XVFB";
+
+bool parseSize(const std::string& s, int& w, int& h) {
+  char x = 0, extra = 0;
+  return std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X') && w >= 16 && h >= 16 &&
+         w <= 4096 && h <= 4096;
+}
+
+std::string findInPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
+    if (access(p.c_str(), X_OK) == 0) return p.string();
+  }
+  return {};
+}
+
+// Re-runs this very command under xvfb-run; returns only if that cannot be done.
+int reexecUnderXvfb(int argc, char** argv) {
+  const std::string xvfbRun = findInPath("xvfb-run");
+  if (xvfbRun.empty()) {
+    std::cerr << "crawlsim: snapshot: no display (DISPLAY is unset) and no xvfb-run to make one; "
+                 "install the xvfb and xauth packages (tools/setup.sh does)\n";
+    return kExitBadInput;
+  }
+  std::error_code ec;
+  const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
+  std::vector<std::string> args = {xvfbRun, "-a", "-s", "-screen 0 1280x1024x24", ec ? std::string(argv[0]) : self};
+  for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);
+  std::vector<char*> cargs;
+  for (auto& a : args) cargs.push_back(a.data());
+  cargs.push_back(nullptr);
+  setenv(kXvfbGuard, "1", 1);
+  std::cout.flush(), std::cerr.flush();
+  execv(xvfbRun.c_str(), cargs.data());
+  std::cerr << "crawlsim: snapshot: cannot run " << xvfbRun << ": " << std::strerror(errno) << "\n";
+  return kExitBadInput;
+}
+
+int shell(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Grabs the viewer window (found by its title) as XWD bytes; empty if it is not there yet.
+std::string grabWindow(const std::string& title, const fs::path& tmp) {
+  fs::remove(tmp);
+  if (shell("xwd -silent -name " + quote(title) + " -out " + quote(tmp.string()) + " 2>/dev/null") != 0) return {};
+  return slurp(tmp);
+}
+
+// Height of the 3D scene in a grabbed window: the viewer leaves a white band with its View
+// menu below the scene; the band is cut off. Returns the full height if there is none.
+int sceneHeight(const fs::path& xwd, int window_width, int window_height) {
+  const std::string cmd = fmt::format("convert {} -crop 1x{}+{}+0 -depth 8 gray:- 2>/dev/null",
+                                      quote("xwd:" + xwd.string()), window_height, window_width / 2);
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return window_height;
+  std::string column;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) column.append(buf, n);
+  pclose(p);
+  int h = static_cast<int>(column.size());
+  while (h > 0 && static_cast<unsigned char>(column[h - 1]) == 255) --h;
+  return h > window_height / 2 ? h : window_height;
+}
+
+void sleepFor(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+}  // namespace
+
+CLI::App* addSnapshotSubcommand(CLI::App& app, SnapshotRequest& req) {
+  auto* cmd = app.add_subcommand("snapshot", "Write the 3D view at given simulated times as PNGs (under Xvfb without a display)");
+  cmd->add_option("scenario", req.scenario, "Scenario script (Lua 5.4)")->required();
+  cmd->add_option("--at", req.times, "Simulated times, comma-separated (s)")
+      ->required()
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--out", req.out_dir, "Output folder")->required();
+  cmd->add_option("--size", req.size, "Image size WxH (default 800x600)");
+  return cmd;
+}
+
+int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
+  int width = 0, height = 0;
+  if (!parseSize(req.size, width, height)) {
+    std::cerr << "crawlsim: snapshot: --size must be WxH with 16 <= W, H <= 4096, got '" << req.size << "'\n";
+    return kExitBadInput;
+  }
+  if (!fs::exists(req.scenario)) {
+    std::cerr << "crawlsim: " << req.scenario << ": no such scenario file\n";
+    return kExitBadInput;
+  }
+  if (!CrawlerView::displayAvailable()) {
+    if (std::getenv(kXvfbGuard)) {
+      std::cerr << "crawlsim: snapshot: xvfb-run gave no DISPLAY\n";
+      return kExitSimFailed;
+    }
+    return reexecUnderXvfb(argc, argv);
+  }
+  for (const char* tool : {"xwd", "convert"})
+    if (findInPath(tool).empty()) {
+      std::cerr << "crawlsim: snapshot: '" << tool << "' not found; install x11-apps and imagemagick (tools/setup.sh does)\n";
+      return kExitBadInput;
+    }
+
+  // The scenario, as `crawlsim run` loads it (outputs aside).
+  ControllerParams params;
+  LuaSandbox lua({}, 1);
+  const fs::path scenarioPath(req.scenario);
+  lua.setModuleDirectory(((scenarioPath.has_parent_path() ? scenarioPath.parent_path() : fs::path(".")) / "lib").string());
+  ScenarioApi api(lua, params);
+  try {
+    api.load(req.scenario);
+  } catch (const LuaError& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const ScenarioConfig& cfg = api.config();
+  RobotModel model;
+  try {
+    model = loadRobotModel(resolveModelPath(cfg.model, req.scenario));
+  } catch (const ModelError& e) {
+    std::cerr << "crawlsim: model: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::error_code ec;
+  fs::create_directories(req.out_dir, ec);
+  if (ec) {
+    std::cerr << "crawlsim: cannot create output folder " << req.out_dir << ": " << ec.message() << "\n";
+    return kExitBadInput;
+  }
+  PhysicsOptions physics;
+  physics.step = cfg.step;
+  Simulation sim(model, &params, physics);
+  try {
+    sim.initialize();
+  } catch (const std::exception& e) {
+    std::cerr << "crawlsim: model: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  api.attach(&sim);
+
+  CrawlerViewOptions vo;
+  vo.title = fmt::format("crawlsim snapshot {}", getpid());
+  vo.sampling = false;
+  CrawlerView view(sim, vo);
+  if (!view.active()) return kExitSimFailed;
+
+  std::vector<double> times = req.times;
+  std::sort(times.begin(), times.end());
+  const fs::path tmp = fs::path(req.out_dir) / fmt::format(".snapshot_{}.xwd", getpid());
+  std::string previous;
+  int code = kExitOk;
+  try {
+    api.runDue();
+    view.drawNow();
+    for (double t : times) {
+      while (sim.getTime() + 0.5 * sim.getStepSize() < t) {
+        sim.step();
+        api.onStep(sim.controller().decision().takeEvents());
+        api.runDue();
+      }
+      view.drawNow();
+      // Wait until the viewer shows the new frame: two equal grabs in a row that differ
+      // from the previous snapshot (the sim time is drawn, so every frame differs).
+      std::string grab;
+      bool ok = false;
+      sleepFor(previous.empty() ? 1.0 : 0.3);
+      for (int attempt = 0; attempt < 40 && !ok; ++attempt) {
+        const std::string a = grabWindow(vo.title, tmp);
+        if (!a.empty() && a != previous) {
+          sleepFor(0.15);
+          grab = grabWindow(vo.title, tmp);
+          ok = grab == a;
+        }
+        if (!ok) {
+          sleepFor(0.25);
+          if (attempt % 8 == 7) view.drawNow();
+        }
+      }
+      if (!ok) {
+        std::cerr << fmt::format("crawlsim: snapshot: the viewer did not show the frame at t = {:.3f} s\n", t);
+        code = kExitSimFailed;
+        break;
+      }
+      previous = grab;
+      const fs::path png = fs::path(req.out_dir) / fmt::format("snapshot_{:.3f}.png", t);
+      const std::string size = fmt::format("{}x{}", width, height);
+      int ww = 0, wh = 0;
+      {
+        FILE* p = popen(("identify -format '%w %h' " + quote("xwd:" + tmp.string()) + " 2>/dev/null").c_str(), "r");
+        if (p) {
+          if (std::fscanf(p, "%d %d", &ww, &wh) != 2) ww = wh = 0;
+          pclose(p);
+        }
+      }
+      const std::string crop = ww > 0 ? fmt::format(" -crop {}x{}+0+0 +repage", ww, sceneHeight(tmp, ww, wh)) : "";
+      if (shell("convert " + quote("xwd:" + tmp.string()) + crop + " -resize " + size + "^ -gravity center -extent " + size +
+                " " + quote("png:" + png.string())) != 0) {
+        std::cerr << "crawlsim: snapshot: convert failed for " << png << "\n";
+        code = kExitSimFailed;
+        break;
+      }
+      std::cout << fmt::format("t = {:.3f} s -> {}", sim.getTime(), png.string()) << std::endl;
+    }
+  } catch (const LuaError& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    code = kExitBadInput;
+  } catch (const SimulationDiverged& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    code = kExitSimFailed;
+  }
+  fs::remove(tmp, ec);
+  return code;
+}
+
+}  // namespace crawlsim
