@@ -1,6 +1,8 @@
 // The command line contract (CONTRACT.md): exit codes, messages that name the file and
 // line or the field, logs kept on failure, determinism.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -15,22 +17,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = crawlsim::test::CommandResult;
 
-Result runCrawlsim(const std::string& args) {
-  const std::string cmd = std::string(CRAWLSIM_EXE) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using crawlsim::test::runCrawlsim;
 
 std::string data(const std::string& name) { return std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/" + name; }
 std::string scenario(const std::string& name) { return std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/" + name; }
@@ -41,12 +30,7 @@ fs::path outDir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using crawlsim::test::slurp;
 
 }  // namespace
 

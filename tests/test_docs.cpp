@@ -2,6 +2,8 @@
 // CRAWLSIM_UPDATE_DOCS=1 build/tests/crawlsim_tests --gtest_filter='Docs.*'), it names
 // every API function, event and rule, and each ```lua example in it runs with exit 0.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -24,12 +26,7 @@ const fs::path kDoc = fs::path(CRAWLSIM_SOURCE_DIR) / "docs" / "scenarios.md";
 const std::string kBegin = "<!-- params:begin (generated from the registry by tests/test_docs.cpp) -->\n";
 const std::string kEnd = "<!-- params:end -->";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using crawlsim::test::slurp;
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -124,15 +121,9 @@ TEST_P(DocExample, RunsWithExit0) {
   std::ofstream(d / "example.lua") << e.code;
   const std::string args = e.args.empty() ? " --duration 0.3" : " " + e.args;
   const std::string cmd = std::string(CRAWLSIM_EXE) + " run " + (d / "example.lua").string() + " --quiet --out " +
-                          (d / "out").string() + args + " 2>&1";
-  std::string output;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) output += buf.data();
-  const int status = pclose(p);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-      << "docs/scenarios.md:" << e.line << " example failed:\n" << e.code << "\n---\n" << output;
+                          (d / "out").string() + args;
+  const auto r = crawlsim::test::runShell(cmd);
+  EXPECT_EQ(r.code, 0) << "docs/scenarios.md:" << e.line << " example failed:\n" << e.code << "\n---\n" << r.output;
 }
 
 INSTANTIATE_TEST_SUITE_P(Docs, DocExample, ::testing::ValuesIn(examples()),

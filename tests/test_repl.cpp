@@ -1,6 +1,8 @@
 // `crawlsim repl` driven through a pipe (CONTRACT.md: non-terminal stdin runs statements
 // line by line, prints results and errors, never paces to real time, exits 0 at the end).
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -13,25 +15,15 @@
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = crawlsim::test::CommandResult;
 
 Result repl(const std::string& script, const std::string& args) {
   // One input file per test: ctest runs the tests of this file in parallel processes.
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   const auto path = std::filesystem::temp_directory_path() / ("crawlsim_repl_" + test + ".lua");
   std::ofstream(path) << script;
-  const std::string cmd = std::string(CRAWLSIM_EXE) + " repl " + args + " < " + path.string() + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const std::string cmd = std::string(CRAWLSIM_EXE) + " repl " + args + " < " + path.string();
+  return crawlsim::test::runShell(cmd);
 }
 
 double valueAfter(const std::string& out, const std::string& key) {

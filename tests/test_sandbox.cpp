@@ -3,6 +3,8 @@
 // and callbacks), the allocator cap ends a memory hog, require loads only from the
 // scenario library folder.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -39,10 +41,7 @@ std::string runInSandbox(const std::string& code, SandboxLimits limits = {}) {
   return "";
 }
 
-struct Run {
-  int code = -1;
-  std::string output;
-};
+using Run = crawlsim::test::CommandResult;
 
 Run runFile(const std::string& name, const std::string& script) {
   const fs::path d = fs::temp_directory_path() / ("crawlsim_sandbox_" + name);
@@ -50,15 +49,8 @@ Run runFile(const std::string& name, const std::string& script) {
   fs::create_directories(d);
   std::ofstream(d / (name + ".lua")) << script;
   const std::string cmd = std::string(CRAWLSIM_EXE) + " run " + (d / (name + ".lua")).string() + " --quiet --out " +
-                          (d / "out").string() + " 2>&1";
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+                          (d / "out").string();
+  return crawlsim::test::runShell(cmd);
 }
 
 class SandboxEscape : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};

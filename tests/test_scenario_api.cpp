@@ -2,6 +2,8 @@
 // callbacks (on()), sim.events() and the extra fields of sim.mark(). Each test writes a
 // small scenario to a temporary folder and runs the crawlsim executable on it.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -14,10 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using Run = crawlsim::test::CommandResult;
 
 fs::path scratch(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("crawlsim_api_" + name);
@@ -32,15 +31,8 @@ Run runScript(const std::string& name, const std::string& script, const std::str
   const fs::path file = d / (name + ".lua");
   std::ofstream(file) << script;
   const std::string cmd =
-      std::string(CRAWLSIM_EXE) + " run " + file.string() + " --quiet --out " + (d / "out").string() + " " + extra + " 2>&1";
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+      std::string(CRAWLSIM_EXE) + " run " + file.string() + " --quiet --out " + (d / "out").string() + " " + extra;
+  return crawlsim::test::runShell(cmd);
 }
 
 bool has(const Run& r, const std::string& s) { return r.output.find(s) != std::string::npos; }

@@ -1,6 +1,8 @@
 // `crawlsim sweep`: every point independent and deterministic, so the number of jobs and
 // the sharding never change results.csv; finished points are skipped on resume.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -14,29 +16,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = crawlsim::test::CommandResult;
 
-Result crawlsim(const std::string& args) {
-  const std::string cmd = std::string(CRAWLSIM_EXE) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using crawlsim::test::runCrawlsim;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using crawlsim::test::slurp;
 
 fs::path fresh(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("crawlsim_sweep_" + name);
@@ -50,9 +34,9 @@ const std::string kSweep = std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/tiny_
 
 TEST(Sweep, JobsAndShardsGiveTheSameResults) {
   const fs::path one = fresh("jobs1"), two = fresh("jobs2");
-  auto r1 = crawlsim("sweep " + kSweep + " --out " + one.string() + " --jobs 1 --quiet");
+  auto r1 = runCrawlsim("sweep " + kSweep + " --out " + one.string() + " --jobs 1 --quiet");
   ASSERT_EQ(r1.code, 0) << r1.output;
-  auto r2 = crawlsim("sweep " + kSweep + " --out " + two.string() + " --jobs 2 --quiet");
+  auto r2 = runCrawlsim("sweep " + kSweep + " --out " + two.string() + " --jobs 2 --quiet");
   ASSERT_EQ(r2.code, 0) << r2.output;
   const std::string whole = slurp(one / "results.csv");
   EXPECT_EQ(std::count(whole.begin(), whole.end(), '\n'), 7) << whole;  // header + 6 points
@@ -62,28 +46,28 @@ TEST(Sweep, JobsAndShardsGiveTheSameResults) {
   std::string dirs;
   for (int i = 1; i <= 3; ++i) {
     const fs::path d = fresh("shard" + std::to_string(i));
-    auto r = crawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 1 --quiet --shard " + std::to_string(i) + "/3");
+    auto r = runCrawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 1 --quiet --shard " + std::to_string(i) + "/3");
     ASSERT_EQ(r.code, 0) << r.output;
     const std::string part = slurp(d / "results.csv");
     EXPECT_EQ(std::count(part.begin(), part.end(), '\n'), 3) << part;  // header + 2 points
     dirs += " " + d.string();
   }
   const fs::path merged = fresh("merged");
-  auto m = crawlsim("sweep-merge" + dirs + " --out " + merged.string());
+  auto m = runCrawlsim("sweep-merge" + dirs + " --out " + merged.string());
   ASSERT_EQ(m.code, 0) << m.output;
   EXPECT_TRUE(whole == slurp(merged / "results.csv")) << "merged shards differ from the whole sweep";
 }
 
 TEST(Sweep, ResumeSkipsFinishedPoints) {
   const fs::path d = fresh("resume");
-  ASSERT_EQ(crawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 2 --quiet --shard 1/2").code, 0);
+  ASSERT_EQ(runCrawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 2 --quiet --shard 1/2").code, 0);
   const std::string before = slurp(d / "results.csv");
   // Run the whole sweep into the same folder: the 3 finished points are not redone.
-  auto r = crawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 2 --quiet");
+  auto r = runCrawlsim("sweep " + kSweep + " --out " + d.string() + " --jobs 2 --quiet");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("6 points in this shard (3 already done, 3 run)"), std::string::npos) << r.output;
   const fs::path ref = fresh("resume_ref");
-  ASSERT_EQ(crawlsim("sweep " + kSweep + " --out " + ref.string() + " --jobs 2 --quiet").code, 0);
+  ASSERT_EQ(runCrawlsim("sweep " + kSweep + " --out " + ref.string() + " --jobs 2 --quiet").code, 0);
   EXPECT_TRUE(slurp(d / "results.csv") == slurp(ref / "results.csv"));
   EXPECT_NE(before, slurp(d / "results.csv"));
 }
@@ -91,8 +75,8 @@ TEST(Sweep, ResumeSkipsFinishedPoints) {
 TEST(Sweep, BadSweepFileIsExit2) {
   const fs::path f = fs::temp_directory_path() / "crawlsim_bad_sweep.lua";
   std::ofstream(f) << "sweep{ name = 'x', base = '" << CRAWLSIM_SOURCE_DIR << "/scenarios/crawl.lua', axes = {}, stepz = 1 }\n";
-  auto r = crawlsim("sweep " + f.string() + " --out " + fresh("bad").string());
+  auto r = runCrawlsim("sweep " + f.string() + " --out " + fresh("bad").string());
   EXPECT_EQ(r.code, 2) << r.output;
-  auto s = crawlsim("sweep " + kSweep + " --out " + fresh("badshard").string() + " --shard 4/3");
+  auto s = runCrawlsim("sweep " + kSweep + " --out " + fresh("badshard").string() + " --shard 4/3");
   EXPECT_EQ(s.code, 2) << s.output;
 }

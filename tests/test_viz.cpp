@@ -1,6 +1,8 @@
 // The 3D view (issue 5): `crawlsim snapshot` renders PNGs under Xvfb, and `--viz` with no
 // display says so in one line and carries on headless.
 #include <gtest/gtest.h>
+
+#include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -14,21 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = crawlsim::test::CommandResult;
 
-Result runShell(const std::string& cmd) {
-  Result r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using crawlsim::test::runShell;
 
 // crawlsim with DISPLAY removed from its environment.
 Result runHeadless(const std::string& args) { return runShell("env -u DISPLAY " + std::string(CRAWLSIM_EXE) + " " + args); }
