@@ -24,6 +24,21 @@ using crawlsim::test::runCrawlsim;
 std::string data(const std::string& name) { return std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/" + name; }
 std::string scenario(const std::string& name) { return std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/" + name; }
 
+// A scenario beside a copy of the default model with one edit (from -> to), so the test
+// data never drifts from models/icub_crawler.lua.
+std::string scenarioWithModelEdit(const std::string& name, const std::string& from, const std::string& to) {
+  const fs::path d = fs::temp_directory_path() / ("crawlsim_cli_model_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::string model = crawlsim::test::slurp(fs::path(CRAWLSIM_MODEL_DIR) / "icub_crawler.lua");
+  const auto at = model.find(from);
+  EXPECT_NE(at, std::string::npos) << "the model no longer holds '" << from << "'";
+  if (at != std::string::npos) model.replace(at, from.size(), to);
+  std::ofstream(d / "model.lua") << model;
+  std::ofstream(d / (name + ".lua")) << "scenario{ name = \"" << name << "\", duration = 3.0, model = \"model.lua\" }\n";
+  return (d / (name + ".lua")).string();
+}
+
 fs::path outDir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("crawlsim_cli_" + name);
   fs::remove_all(d);
@@ -112,7 +127,9 @@ TEST(Cli, RunawayCallbackEndsWithBudgetError) {
 
 TEST(Cli, DivergenceIsExit3WithLogs) {
   const auto out = outDir("diverge");
-  auto r = runCrawlsim("run " + data("diverge.lua") + " --quiet --out " + out.string());
+  // A ground contact 1e5 times too stiff for the 1 ms explicit step: the run blows up.
+  const std::string file = scenarioWithModelEdit("diverge", "stiffness = 2.0e4,", "stiffness = 2.0e9,");
+  auto r = runCrawlsim("run " + file + " --quiet --out " + out.string());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("diverged"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("at t="), std::string::npos) << r.output;
@@ -124,7 +141,8 @@ TEST(Cli, DivergenceIsExit3WithLogs) {
 }
 
 TEST(Cli, BadModelNamesField) {
-  auto r = runCrawlsim("run " + data("bad_model.lua") + " --quiet --out " + outDir("badmodel").string());
+  const std::string file = scenarioWithModelEdit("bad_model", "upper_arm = { mass = 0.85,", "upper_arm = { mass = -0.85,");
+  auto r = runCrawlsim("run " + file + " --quiet --out " + outDir("badmodel").string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("upper_arm.mass"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("must be > 0"), std::string::npos) << r.output;
