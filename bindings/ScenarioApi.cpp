@@ -111,16 +111,22 @@ int l_every(lua_State* L) {
 }
 
 // Parameter tables: __index / __newindex go through the registry.
-int l_param_index(lua_State* L) {
-  auto& a = api(L);
-  const char* group = lua_tostring(L, lua_upvalueindex(2));
+// The spec of t[key] (key at stack index 2), or a Lua error naming the nearest valid name.
+const ParamSpec* lookupParam(lua_State* L, const char* group) {
   const char* key = luaL_checkstring(L, 2);
   const ParamSpec* spec = findParam(group, key);
   if (!spec) {
     std::string hint = nearestName(key, paramNames(group));
-    return luaL_error(L, "unknown parameter %s.%s%s", group, key,
-                      hint.empty() ? "" : (" (did you mean " + std::string(group) + "." + hint + "?)").c_str());
+    luaL_error(L, "unknown parameter %s.%s%s", group, key,
+               hint.empty() ? "" : (" (did you mean " + std::string(group) + "." + hint + "?)").c_str());
   }
+  return spec;
+}
+
+int l_param_index(lua_State* L) {
+  auto& a = api(L);
+  const char* group = lua_tostring(L, lua_upvalueindex(2));
+  const ParamSpec* spec = lookupParam(L, group);
   lua_pushnumber(L, spec->ref(a.params()));
   return 1;
 }
@@ -128,20 +134,14 @@ int l_param_index(lua_State* L) {
 int l_param_newindex(lua_State* L) {
   auto& a = api(L);
   const char* group = lua_tostring(L, lua_upvalueindex(2));
-  const char* key = luaL_checkstring(L, 2);
-  const ParamSpec* spec = findParam(group, key);
-  if (!spec) {
-    std::string hint = nearestName(key, paramNames(group));
-    return luaL_error(L, "unknown parameter %s.%s%s", group, key,
-                      hint.empty() ? "" : (" (did you mean " + std::string(group) + "." + hint + "?)").c_str());
-  }
+  const ParamSpec* spec = lookupParam(L, group);
   double v = 0;
   if (spec->integral && lua_isboolean(L, 3)) {
     v = lua_toboolean(L, 3) ? 1 : 0;
   } else if (lua_type(L, 3) == LUA_TNUMBER) {
     v = lua_tonumber(L, 3);
   } else {
-    return luaL_error(L, "%s.%s must be a number in [%f, %f] %s, got %s", group, key, spec->min, spec->max,
+    return luaL_error(L, "%s.%s must be a number in [%f, %f] %s, got %s", group, spec->name.c_str(), spec->min, spec->max,
                       spec->unit.c_str(), luaL_typename(L, 3));
   }
   std::string err = setParam(a.params(), *spec, v);
