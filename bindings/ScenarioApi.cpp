@@ -188,6 +188,41 @@ int l_sim_index(lua_State* L) {
 }
 
 // sim.torso() -> {x, y, z}; sim.mark(id) -> table or nil; sim.fell(); sim.distance()
+// sim.limb(name) -> {x, y, phase, stance}: the limb's oscillator state (eqs. 1-2) and phase.
+int l_sim_limb(lua_State* L) {
+  auto* sim = api(L).simulation();
+  const std::string name = luaL_checkstring(L, 1);
+  for (int l = 0; l < kNumLimbs; ++l) {
+    if (kLimbNames[l] != name) continue;
+    const OscillatorState o = sim ? sim->controller().getCpgState()[l] : OscillatorState{};
+    lua_createtable(L, 0, 4);
+    lua_pushnumber(L, o.x), lua_setfield(L, -2, "x");
+    lua_pushnumber(L, o.y), lua_setfield(L, -2, "y");
+    lua_pushnumber(L, sim ? sim->controller().calcPhase(limbAt(l)) : 0.0), lua_setfield(L, -2, "phase");
+    lua_pushboolean(L, Cpg::inStance(o)), lua_setfield(L, -2, "stance");
+    return 1;
+  }
+  return luaL_error(L, "sim.limb: unknown limb '%s' (left_arm, right_arm, left_leg, right_leg)", name.c_str());
+}
+
+// sim.hand(name) -> {x, y, z, contact, force}: hand contact centre (ground frame) and contact.
+int l_sim_hand(lua_State* L) {
+  auto* sim = api(L).simulation();
+  const std::string name = luaL_checkstring(L, 1);
+  if (name != "left" && name != "right") return luaL_error(L, "sim.hand: hand must be \"left\" or \"right\", got '%s'", name.c_str());
+  const int h = name == "left" ? 0 : 1;
+  lua_createtable(L, 0, 5);
+  if (sim) {
+    const auto& s = sim->getSensors();
+    lua_pushnumber(L, s.hand_position[h].x()), lua_setfield(L, -2, "x");
+    lua_pushnumber(L, s.hand_position[h].y()), lua_setfield(L, -2, "y");
+    lua_pushnumber(L, s.hand_position[h].z()), lua_setfield(L, -2, "z");
+    lua_pushboolean(L, s.contact[h].touching), lua_setfield(L, -2, "contact");
+    lua_pushnumber(L, s.contact[h].normal_force), lua_setfield(L, -2, "force");
+  }
+  return 1;
+}
+
 int l_sim_torso(lua_State* L) {
   auto* sim = api(L).simulation();
   lua_createtable(L, 0, 3);
@@ -384,7 +419,7 @@ void ScenarioApi::installGlobals() {
   lua_setglobal(L, "sim");
   lua_newtable(L);  // sim's functions, looked up by l_sim_index
   const std::pair<const char*, lua_CFunction> simFns[] = {
-      {"torso", l_sim_torso}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance},
+      {"torso", l_sim_torso}, {"limb", l_sim_limb}, {"hand", l_sim_hand}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance},
       {"events", l_sim_events}};
   for (auto [name, fn] : simFns) {
     lua_pushlightuserdata(L, this);

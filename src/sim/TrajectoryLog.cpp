@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {
@@ -31,6 +32,8 @@ std::vector<std::string> TrajectoryLog::columnNames() {
   for (auto s : kLoggedSites) c.push_back(std::string(kContactSiteNames[index(s)]) + "_force");
   for (auto h : {"left_hand", "right_hand"})
     for (auto a : {"_x", "_y", "_z"}) c.push_back(std::string(h) + a);
+  // Every live parameter, from the registry, so online changes show in the log.
+  for (const auto& spec : paramRegistry()) c.push_back(spec.fullName());
   return c;
 }
 
@@ -69,6 +72,9 @@ void TrajectoryLog::append(const Simulation& sim) {
   for (auto site : kLoggedSites) fmt::format_to(out, ",{}", s.contact[index(site)].touching ? 1 : 0);
   for (auto site : kLoggedSites) fmt::format_to(out, ",{:.3f}", s.contact[index(site)].normal_force);
   for (const auto& p : s.hand_position) fmt::format_to(out, ",{:.6f},{:.6f},{:.6f}", p.x(), p.y(), p.z());
+  // The registry's accessor is written for writes; here it is only read.
+  auto& params = const_cast<ControllerParams&>(ctl.params());
+  for (const auto& spec : paramRegistry()) fmt::format_to(out, ",{:.6g}", spec.ref(params));
   buffer_ += '\n';
   if (buffer_.size() > kFlushBytes) flush();
 }
