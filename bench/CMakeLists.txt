@@ -1,0 +1,5 @@
+# crawlsim_bench: speed and accuracy benchmark of the crawl (issue 6). Not a test: it
+# measures wall-clock time. Run build/bench/crawlsim_bench [SCENARIO.lua] [--repeat N].
+add_executable(crawlsim_bench crawl_bench.cpp)
+target_link_libraries(crawlsim_bench PRIVATE crawlsim_core)
+target_compile_options(crawlsim_bench PRIVATE ${CRAWLSIM_WARNINGS})

@@ -1,0 +1,296 @@
+// crawlsim_bench: a testspeed-style benchmark of the crawl scenario (issue 6).
+//
+// Runs a scenario (default scenarios/crawl.lua, 10 s) through the same code path as
+// `crawlsim run` -- ScenarioApi + Simulation + TrajectoryLog, events.csv, logging on at the
+// scenario's log_dt -- and prints steps/s, the real-time factor and the microseconds per
+// step split into dynamics (Simbody step + sensor read), controller (CPG, IK, decision layer,
+// set points, metrics), scripting (event dispatch + api.runDue(), i.e. Lua timers and
+// on() handlers) and logging (TrajectoryLog::append).
+//
+// Then:
+//  - scripting overhead: the same run with an extra `every(0.001, function() end)` against
+//    none, interleaved, median wall time of each, ratio (issue 4 asks < 10 % slower);
+//  - accuracy: the same run with a 10x smaller step, difference in torso travel (%) and in
+//    the final joint angles (max abs, rad).
+//
+// Wall-clock numbers are for this benchmark only; nothing in the tests depends on them.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "LuaSandbox.h"
+#include "ScenarioApi.h"
+#include "app/RunCommand.h"
+#include "model/ModelLoader.h"
+#include "sim/Simulation.h"
+#include "sim/TrajectoryLog.h"
+
+namespace fs = std::filesystem;
+using namespace crawlsim;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+struct RunResult {
+  bool ok = false;
+  std::string error;
+  double sim_s = 0, wall_s = 0;
+  long steps = 0;
+  double step = 0;
+  double dynamics_s = 0, controller_s = 0, scripting_s = 0, logging_s = 0;
+  double distance = 0;
+  bool fell = false;
+  std::array<double, kNumJoints> q{};
+};
+
+struct RunOptions {
+  std::string scenario;
+  fs::path out;
+  double step = 0;  // 0 = the scenario's
+  double duration = 0;  // 0 = the scenario's
+};
+
+// The loop of src/app/RunCommand.cpp runScenario(), with wall-clock probes around each part.
+RunResult runOnce(const RunOptions& o) {
+  RunResult r;
+  ControllerParams params;
+  LuaSandbox lua({}, 1);
+  lua.setModuleDirectory((fs::path(o.scenario).parent_path() / "lib").string());
+  ScenarioApi api(lua, params);
+  try {
+    api.load(o.scenario);
+  } catch (const LuaError& e) {
+    r.error = e.what();
+    return r;
+  }
+  ScenarioConfig& cfg = api.config();
+  if (o.step > 0) cfg.step = o.step;
+  if (o.duration > 0) cfg.duration = o.duration;
+  RobotModel model = loadRobotModel(resolveModelPath(cfg.model, o.scenario));
+  fs::create_directories(o.out);
+
+  PhysicsOptions physics;
+  physics.step = cfg.step;
+  Simulation sim(model, &params, physics);
+  TrajectoryLog log;
+  sim.initialize();
+  api.attach(&sim);
+  std::FILE* events = std::fopen((o.out / "events.csv").string().c_str(), "wb");
+  if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
+  auto writeEvents = [&](bool dispatch) {
+    const auto evs = sim.controller().decision().takeEvents();
+    for (const auto& e : evs) {
+      if (!events) continue;
+      std::fputs(fmt::format("{:.4f},{},{},{},{:.5f},{}\n", e.t, toString(e.kind), e.mark, handName(e.hand), e.error_m,
+                             e.detail).c_str(), events);
+    }
+    if (dispatch) api.onStep(evs);
+  };
+  log.open((o.out / "trajectory.csv").string());
+
+  const long logEvery = std::max(1L, std::lround(cfg.log_dt / cfg.step));
+  const long totalSteps = std::lround(cfg.duration / cfg.step);
+  double scripting = 0, logging = 0;
+  const auto wall0 = Clock::now();
+  try {
+    api.runDue();
+    log.append(sim);
+    for (long n = 1; n <= totalSteps; ++n) {
+      sim.step();
+      const auto t1 = Clock::now();
+      writeEvents(true);
+      api.runDue();
+      const auto t2 = Clock::now();
+      scripting += seconds(t2 - t1);
+      if (n % logEvery == 0) {
+        log.append(sim);
+        logging += seconds(Clock::now() - t2);
+      }
+    }
+    r.ok = true;
+  } catch (const std::exception& e) {
+    r.error = e.what();
+  }
+  r.wall_s = seconds(Clock::now() - wall0);
+  log.close();
+  writeEvents(false);
+  if (events) std::fclose(events);
+
+  r.sim_s = sim.getTime();
+  r.steps = sim.timing().steps;
+  r.step = cfg.step;
+  r.dynamics_s = sim.timing().dynamics_s;
+  r.controller_s = sim.timing().controller_s;
+  r.scripting_s = scripting;
+  r.logging_s = logging;
+  r.distance = sim.metrics().distance();
+  r.fell = sim.metrics().fell();
+  r.q = sim.getSensors().q;
+  return r;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+const RunResult& medianRun(const std::vector<RunResult>& runs) {
+  std::vector<std::size_t> idx(runs.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return runs[a].wall_s < runs[b].wall_s; });
+  return runs[idx[(idx.size() - 1) / 2]];
+}
+
+double us(double s, long steps) { return steps > 0 ? 1e6 * s / static_cast<double>(steps) : 0.0; }
+
+void printRun(const char* label, const RunResult& r) {
+  const double other = r.wall_s - r.dynamics_s - r.controller_s - r.scripting_s - r.logging_s;
+  std::printf("  %-10s wall %7.3f s  RTF %6.2f  steps/s %8.0f  us/step %6.2f = dyn %6.2f + ctl %5.2f + lua %5.2f + log %5.2f + other %5.2f  travel %.4f m%s\n",
+              label, r.wall_s, r.sim_s / r.wall_s, r.steps / r.wall_s, us(r.wall_s, r.steps), us(r.dynamics_s, r.steps),
+              us(r.controller_s, r.steps), us(r.scripting_s, r.steps), us(r.logging_s, r.steps), us(other, r.steps),
+              r.distance, r.fell ? "  FELL" : "");
+  std::fflush(stdout);
+}
+
+[[noreturn]] void usage(int code) {
+  std::fprintf(code ? stderr : stdout,
+               "usage: crawlsim_bench [SCENARIO.lua] [--repeat N] [--out DIR] [--no-overhead] [--no-accuracy]\n"
+               "  SCENARIO     default %s/scenarios/crawl.lua\n"
+               "  --repeat N   interleaved rounds of the timed runs (default 3); the median is reported\n"
+               "  --out DIR    where the runs write trajectory.csv/events.csv (default a temp folder)\n"
+               "  --no-overhead  skip the every(0.001) scripting-overhead runs\n"
+               "  --no-accuracy  skip the 10x-smaller-step accuracy run\n",
+               CRAWLSIM_SOURCE_DIR);
+  std::exit(code);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario = std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl.lua";
+  int repeat = 3;
+  bool overhead = true, accuracy = true;
+  fs::path out = fs::temp_directory_path() / fmt::format("crawlsim_bench_{}", static_cast<long>(getpid()));
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") usage(0);
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--no-overhead") overhead = false;
+    else if (a == "--no-accuracy") accuracy = false;
+    else if (!a.empty() && a[0] != '-') scenario = a;
+    else usage(2);
+  }
+  if (!fs::exists(scenario)) {
+    std::fprintf(stderr, "crawlsim_bench: %s: no such scenario file\n", scenario.c_str());
+    return 2;
+  }
+
+  // The overhead variant: the scenario plus one empty callback every 1 ms.
+  const fs::path everyScenario = out / "with_every.lua";
+  fs::create_directories(out);
+  {
+    std::ifstream in(scenario);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream o(everyScenario);
+    o << text.str() << "\n-- crawlsim_bench: scripting overhead probe\nevery(0.001, function() end)\n";
+  }
+
+  std::printf("crawlsim_bench: %s, logging on (trajectory.csv, events.csv in %s)\n", scenario.c_str(), out.c_str());
+  std::vector<RunResult> plain, every;
+  for (int k = 0; k < repeat; ++k) {
+    RunResult r = runOnce({scenario, out / "plain", 0, 0});
+    if (!r.ok) {
+      std::fprintf(stderr, "crawlsim_bench: run failed: %s\n", r.error.c_str());
+      return 3;
+    }
+    printRun(fmt::format("plain #{}", k + 1).c_str(), r);
+    plain.push_back(r);
+    if (overhead) {
+      RunResult e = runOnce({everyScenario.string(), out / "every", 0, 0});
+      if (!e.ok) {
+        std::fprintf(stderr, "crawlsim_bench: run with every() failed: %s\n", e.error.c_str());
+        return 3;
+      }
+      printRun(fmt::format("every #{}", k + 1).c_str(), e);
+      every.push_back(e);
+    }
+  }
+
+  const RunResult& m = medianRun(plain);
+  std::vector<double> wp, dyn, ctl, lua, lg;
+  for (const auto& r : plain) {
+    wp.push_back(r.wall_s);
+    dyn.push_back(us(r.dynamics_s, r.steps));
+    ctl.push_back(us(r.controller_s, r.steps));
+    lua.push_back(us(r.scripting_s, r.steps));
+    lg.push_back(us(r.logging_s, r.steps));
+  }
+  const double wall = median(wp);
+  const double rtf = m.sim_s / wall;
+  const double sps = static_cast<double>(m.steps) / wall;
+  std::printf("\nmedian of %d: %.2f s simulated, %ld steps of %.4g s, wall %.3f s\n", repeat, m.sim_s, m.steps, m.step, wall);
+  std::printf("  steps/s %.0f   real-time factor %.2f   us/step %.2f\n", sps, rtf, 1e6 * wall / m.steps);
+  std::printf("  us/step split (medians): dynamics %.2f  controller %.2f  scripting %.2f  logging %.2f\n", median(dyn),
+              median(ctl), median(lua), median(lg));
+
+  double ratio = 0, luaEvery = 0;
+  if (overhead) {
+    std::vector<double> we, le;
+    for (const auto& r : every) {
+      we.push_back(r.wall_s);
+      le.push_back(us(r.scripting_s, r.steps));
+    }
+    ratio = median(we) / wall;
+    luaEvery = median(le);
+    std::printf("scripting overhead, every(0.001, function() end) vs none: wall %.3f / %.3f s = %.3f (%+.1f %%; issue 4 asks < 10 %%)\n",
+                median(we), wall, ratio, 100 * (ratio - 1));
+    std::printf("  scripting us/step %.2f with, %.2f without (+%.2f us per callback)\n", luaEvery, median(lua),
+                luaEvery - median(lua));
+  }
+
+  double travelPct = 0, dqMax = 0, fineDist = 0;
+  if (accuracy) {
+    RunResult fine = runOnce({scenario, out / "fine", m.step / 10, 0});
+    if (!fine.ok) {
+      std::fprintf(stderr, "crawlsim_bench: run with step %.4g failed: %s\n", m.step / 10, fine.error.c_str());
+      return 3;
+    }
+    printRun("step/10", fine);
+    fineDist = fine.distance;
+    travelPct = 100 * std::abs(m.distance - fine.distance) / std::abs(fine.distance);
+    int worst = 0;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double d = std::abs(m.q[j] - fine.q[j]);
+      if (d > dqMax) dqMax = d, worst = j;
+    }
+    std::printf("accuracy, step %.4g s vs %.4g s: travel %.4f vs %.4f m -> %.2f %% (%s 5 %%), final joint angles max |dq| %.4f rad (%s)\n",
+                m.step, fine.step, m.distance, fine.distance, travelPct, travelPct <= 5 ? "within" : "OUTSIDE", dqMax,
+                std::string(kJointNames[worst]).c_str());
+  }
+
+  std::printf("RESULT engine=crawlsim-simbody integrator=semi-explicit-euler dt=%g sim_s=%.3f steps=%ld repeats=%d "
+              "wall_s_median=%.4f rtf=%.3f steps_per_s=%.0f us_dynamics=%.3f us_controller=%.3f us_scripting=%.3f "
+              "us_logging=%.3f dx=%.4f fell=%s",
+              m.step, m.sim_s, m.steps, repeat, wall, rtf, sps, median(dyn), median(ctl), median(lua), median(lg),
+              m.distance, m.fell ? "yes" : "no");
+  if (overhead) std::printf(" every_ratio=%.4f", ratio);
+  if (accuracy) std::printf(" dx_fine=%.4f travel_diff_pct=%.3f dq_max_rad=%.5f", fineDist, travelPct, dqMax);
+  std::printf("\n");
+  return 0;
+}
