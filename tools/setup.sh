@@ -27,13 +27,13 @@ cd "$repo_root"
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config
-  # libraries (CMakeLists.txt find_package / pkg-config, tests, benchmarks, REPL)
+  # libraries (CMakeLists.txt find_package / pkg-config; README lists why each is there)
   libsimbody-dev libeigen3-dev liblua5.4-dev
-  libgtest-dev libgmock-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-  libedit-dev libbenchmark-dev
-  # tools/plot_trajectory.py
-  python3 python3-matplotlib python3-numpy gnuplot-nox
-  # headless visual checks
+  libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  libedit-dev
+  # tools/plot_trajectory.py, tools/plot_sweep.py
+  python3 python3-matplotlib python3-numpy
+  # crawlsim snapshot (headless X server, window grab, PNG conversion)
   xvfb xauth x11-apps imagemagick
 )
 
