@@ -355,23 +355,8 @@ int runRepl(const ReplRequest& req) {
   for (;;) {
     if (!std::getline(std::cin, line)) break;
     buffer += buffer.empty() ? line : "\n" + line;
-    std::string error;
-    const int top = lua_gettop(L);
-    const Chunk c = compileLine(L, buffer, error);
-    if (c == Chunk::Incomplete) continue;
-    if (c == Chunk::Error) {
-      std::cout << error << std::endl;
-      buffer.clear();
-      continue;
-    }
-    buffer.clear();
-    try {
-      lua.protectedCall(0, LUA_MULTRET, "");
-      printResults(L, lua_gettop(L) - top);
-    } catch (const LuaError& e) {
-      std::cout << e.what() << std::endl;
-    }
-    lua_settop(L, top);
+    bool incomplete = false;
+    runChunk(lua, buffer, incomplete);  // keeps an incomplete statement for the next line
   }
   if (!buffer.empty()) {
     std::string error;
