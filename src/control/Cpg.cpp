@@ -84,11 +84,11 @@ Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, d
   return r;
 }
 
-CpgState Cpg::trotStart(const CpgParams& p, double kStartScale) {
+CpgState Cpg::trotStart(const CpgParams& p, double scale) {
   // On the trot orbit at x = 0, so every flexion target starts at its posture: the
   // diagonal pair (left arm, right leg) in mid-stance, the other pair in mid-swing.
   CpgState s;
-  const double yStance = kStartScale * p.mu * std::sqrt(p.k_stance), ySwing = -kStartScale * p.mu * std::sqrt(p.k_swing);
+  const double yStance = scale * p.mu * std::sqrt(p.k_stance), ySwing = -scale * p.mu * std::sqrt(p.k_swing);
   s[index(Limb::LeftArm)] = {0.0, yStance};
   s[index(Limb::RightLeg)] = {0.0, yStance};
   s[index(Limb::RightArm)] = {0.0, ySwing};
