@@ -48,6 +48,7 @@ add_library(crawlsim_core STATIC
   src/sim/GaitMetrics.cpp
   src/sim/Simulation.cpp
   src/sim/TrajectoryLog.cpp
+  src/sim/EventLog.cpp
   src/sim/RunSummary.cpp
   src/app/RunCommand.cpp
   src/app/FigureData.cpp

@@ -33,6 +33,7 @@
 #include "app/RunCommand.h"
 #include "model/ModelLoader.h"
 #include "sim/Simulation.h"
+#include "sim/EventLog.h"
 #include "sim/TrajectoryLog.h"
 
 namespace fs = std::filesystem;
@@ -87,15 +88,11 @@ RunResult runOnce(const RunOptions& o) {
   TrajectoryLog log;
   sim.initialize();
   api.attach(&sim);
-  std::FILE* events = std::fopen((o.out / "events.csv").string().c_str(), "wb");
-  if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
+  EventLog events;
+  events.open((o.out / "events.csv").string());
   auto writeEvents = [&](bool dispatch) {
     const auto evs = sim.controller().decision().takeEvents();
-    for (const auto& e : evs) {
-      if (!events) continue;
-      std::fputs(fmt::format("{:.4f},{},{},{},{:.5f},{}\n", e.t, toString(e.kind), e.mark, handName(e.hand), e.error_m,
-                             e.detail).c_str(), events);
-    }
+    events.append(evs);
     if (dispatch) api.onStep(evs);
   };
   log.open((o.out / "trajectory.csv").string());
@@ -126,7 +123,7 @@ RunResult runOnce(const RunOptions& o) {
   r.wall_s = seconds(Clock::now() - wall0);
   log.close();
   writeEvents(false);
-  if (events) std::fclose(events);
+  events.close();
 
   r.sim_s = sim.getTime();
   r.steps = sim.timing().steps;

@@ -14,6 +14,7 @@
 #include "model/ModelLoader.h"
 #include "sim/RunSummary.h"
 #include "sim/Simulation.h"
+#include "sim/EventLog.h"
 #include "sim/TrajectoryLog.h"
 #include "viz/CrawlerView.h"
 
@@ -132,17 +133,13 @@ int runScenario(const RunRequest& req) {
   // --viz: frames at ~30 Hz of simulated time, Sampling mode drops what the viewer can't show.
   std::unique_ptr<CrawlerView> view;
   if (req.viz) view = std::make_unique<CrawlerView>(sim);
-  std::FILE* events = std::fopen((out / "events.csv").string().c_str(), "wb");
-  if (events) std::fputs("t,event,mark,hand,error_m,detail\n", events);
+  EventLog events;
+  events.open((out / "events.csv").string());
   // The decision layer's events go to events.csv and, during the run, to the scenario
   // (sim.events(), on() callbacks, stance/swing/fall detection).
   auto writeEvents = [&](bool dispatch) {
     const auto evs = sim.controller().decision().takeEvents();
-    for (const auto& e : evs) {
-      if (!events) continue;
-      std::fputs(fmt::format("{:.4f},{},{},{},{:.5f},{}\n", e.t, toString(e.kind), e.mark, handName(e.hand), e.error_m,
-                             e.detail).c_str(), events);
-    }
+    events.append(evs);
     if (dispatch) api.onStep(evs);
   };
   try {
@@ -189,7 +186,7 @@ int runScenario(const RunRequest& req) {
   progress.finish();
   log.close();
   writeEvents(false);
-  if (events) std::fclose(events);
+  events.close();
 
   // 3. Outputs.
   info.expectations = api.evaluateExpectations(code == kExitOk);
