@@ -13,7 +13,34 @@ option(CRAWLSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(CRAWLSIM_WERROR "Treat warnings as errors" OFF)
 option(CRAWLSIM_BUILD_TESTS "Build the test suite" ON)
 
-find_package(Simbody 3.7 REQUIRED CONFIG)
+# Simbody: a Release (-DNDEBUG) build of Debian's own 3.7 source made by
+# tools/build_simbody.sh when CRAWLSIM_SIMBODY_PREFIX names one (about 2x faster dynamics:
+# Debian's package keeps Simbody's internal asserts on), else the system libsimbody-dev.
+set(CRAWLSIM_SIMBODY_PREFIX "" CACHE PATH
+    "Prefix of a Release Simbody 3.7 (tools/build_simbody.sh); empty: the system package")
+set(CRAWLSIM_SIMBODY_BUILD system)
+# Simbody_DIR is cached: forget it when it belongs to the other choice.
+if(Simbody_DIR)
+  string(FIND "${Simbody_DIR}" "${CRAWLSIM_SIMBODY_PREFIX}" _at)
+  if((CRAWLSIM_SIMBODY_PREFIX AND NOT _at EQUAL 0) OR
+     (NOT CRAWLSIM_SIMBODY_PREFIX AND NOT Simbody_DIR MATCHES "^/usr/"))
+    unset(Simbody_DIR CACHE)
+  endif()
+endif()
+if(CRAWLSIM_SIMBODY_PREFIX)
+  find_package(Simbody 3.7 CONFIG PATHS "${CRAWLSIM_SIMBODY_PREFIX}" NO_DEFAULT_PATH)
+  if(Simbody_FOUND)
+    set(CRAWLSIM_SIMBODY_BUILD release)
+  else()
+    message(WARNING "No Simbody under CRAWLSIM_SIMBODY_PREFIX=${CRAWLSIM_SIMBODY_PREFIX}; "
+                    "using the system package")
+    unset(Simbody_DIR CACHE)
+  endif()
+endif()
+if(NOT Simbody_FOUND)
+  find_package(Simbody 3.7 REQUIRED CONFIG)
+endif()
+message(STATUS "Simbody: ${CRAWLSIM_SIMBODY_BUILD} (${Simbody_DIR})")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -62,13 +89,16 @@ target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})
 target_compile_definitions(crawlsim_core PUBLIC
   CRAWLSIM_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
   CRAWLSIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  CRAWLSIM_VERSION="${PROJECT_VERSION}")
+  CRAWLSIM_VERSION="${PROJECT_VERSION}"
+  CRAWLSIM_SIMBODY_BUILD="${CRAWLSIM_SIMBODY_BUILD}")
 # Simbody through its imported targets: its headers come in as -isystem (no warnings).
 target_link_libraries(crawlsim_core PUBLIC
   SimTKsimbody SimTKmath SimTKcommon
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA PkgConfig::LIBEDIT)
 target_precompile_headers(crawlsim_core PRIVATE <Simbody.h>)
 
+# An installed crawlsim still finds a Release Simbody outside the system paths.
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 add_executable(crawlsim src/app/main.cpp)
 target_link_libraries(crawlsim PRIVATE crawlsim_core)
 target_compile_options(crawlsim PRIVATE ${CRAWLSIM_WARNINGS})

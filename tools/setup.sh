@@ -3,12 +3,15 @@
 #
 #   tools/setup.sh              install what is missing, then configure + build ./build (Release)
 #   tools/setup.sh --sanitize   the same, and also ./build-asan (ASan+UBSan, RelWithDebInfo)
+#   CRAWLSIM_SYSTEM_SIMBODY=1 tools/setup.sh   skip the Release Simbody, use libsimbody-dev
 #
 # apt is skipped entirely when every package is already installed, so re-runs are fast.
+# The Release build of Simbody (tools/build_simbody.sh, ~6 min once, cached outside the
+# checkout) makes the dynamics ~2x faster; if it cannot be built, the system one is used.
 set -euo pipefail
 
 usage() {
-  sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
 }
 
 sanitize=0
@@ -84,9 +87,18 @@ configure_and_build() {
   "${build[@]}"
 }
 
-configure_and_build build Release
+simbody=(-DCRAWLSIM_SIMBODY_PREFIX=)
+if [[ "${CRAWLSIM_SYSTEM_SIMBODY:-0}" != 1 ]]; then
+  if tools/build_simbody.sh; then
+    simbody=(-DCRAWLSIM_SIMBODY_PREFIX="$(tools/build_simbody.sh --prefix)")
+  else
+    echo "setup.sh: WARNING: the Release Simbody could not be built; using the system libsimbody-dev (about 2x slower dynamics)" >&2
+  fi
+fi
+
+configure_and_build build Release "${simbody[@]}"
 if ((sanitize)); then
-  configure_and_build build-asan RelWithDebInfo -DCRAWLSIM_SANITIZE=ON
+  configure_and_build build-asan RelWithDebInfo -DCRAWLSIM_SANITIZE=ON "${simbody[@]}"
 fi
 
 echo "setup.sh: done"

@@ -12,11 +12,15 @@
 #ifndef CRAWLSIM_VERSION
 #define CRAWLSIM_VERSION "0.0.0"
 #endif
+#ifndef CRAWLSIM_SIMBODY_BUILD
+#define CRAWLSIM_SIMBODY_BUILD "system"
+#endif
 
 int main(int argc, char** argv) {
   using namespace crawlsim;
   CLI::App app{"crawlsim: a Simbody iCub crawler driven by dynamical-system motor primitives, scripted in Lua"};
-  app.set_version_flag("--version", std::string("crawlsim ") + CRAWLSIM_VERSION);
+  app.set_version_flag("--version", std::string("crawlsim ") + CRAWLSIM_VERSION + " (Simbody 3.7, " +
+                                           CRAWLSIM_SIMBODY_BUILD + " build)");
   app.require_subcommand(1);
 
   RunRequest run;

@@ -17,6 +17,8 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
   j["sim_time_s"] = sim.getTime();
   j["wall_time_s"] = info.wall_time_s;
   j["real_time_factor"] = info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0;
+  // Which Simbody the speed came from (tools/build_simbody.sh's Release build or the system's).
+  j["simbody_build"] = CRAWLSIM_SIMBODY_BUILD;
   j["fell"] = m.fell();
   j["fall_time_s"] = m.fallTime() ? ordered_json(*m.fallTime()) : ordered_json(nullptr);
   if (m.fell()) j["fall_reason"] = m.fallReason();
