@@ -27,7 +27,7 @@ struct ScenarioConfig {
   std::uint64_t seed = 1;
   std::string model = "icub_crawler";
   double log_dt = 0.01;     // s between trajectory.csv rows
-  double step = 0.001;      // s, physics step
+  double step = 0.002;      // s, physics step (accuracy: bench/RESULTS.md)
 };
 
 class ScenarioApi {

@@ -40,10 +40,12 @@ return {
 
   contact = {
     -- [C] Padded hands and knees of a 23 kg robot: 2e4 N/m gives ~3 mm static sinking
-    -- under a quarter of the weight, soft enough for a 1 ms explicit step.
+    -- under a quarter of the weight, soft enough for the 2 ms explicit step.
     stiffness = 2.0e4,
-    -- [C] ~0.5 of critical damping for a quarter of the robot's mass on that spring.
-    dissipation = 300,
+    -- [C] ~0.2 of critical damping for a quarter of the robot's mass on that spring. The
+    -- bound is the light knee pad (~0.3 kg effective): 300 gives c h / m = 2 at 2 ms and
+    -- the knees chatter; 150 keeps the 10 s crawl's travel within 0.6 % of a 0.2 ms run.
+    dissipation = 150,
     friction = 0.995,            -- [W] Coulomb coefficient of the Webots world
     -- [C] The paper holds the knee fixed, so the swinging knee pad slides along the
     -- ground; at 0.995 it dragged under load and the hands slipped twice as much (20 s
@@ -52,9 +54,11 @@ return {
     -- [C] Stick-slip friction: a tangential spring on the slip since touchdown, capped at
     -- the Coulomb force, holds a planted hand still (regularised Coulomb let it creep
     -- ~2 cm a stance at 40 N, and a stiffer regularisation needs a 5x smaller step).
-    -- Same stiffness as the normal spring; ~0.35 of critical damping for a 0.5 kg hand.
+    -- Same stiffness as the normal spring; ~0.2 of critical damping for a 0.5 kg hand.
+    -- Sideways the hand's effective mass is ~0.1 kg: 100 made planted hands vibrate at
+    -- the 2 ms step (c h / m = 2), 50 rests.
     tangential_stiffness = 2.0e4,
-    tangential_dissipation = 100,
+    tangential_dissipation = 50,
     -- used only when tangential_stiffness = 0 (regularised Coulomb)
     transition_velocity = 0.05,
     hand_radius = 0.025,   -- [C] iCub hand is ~0.05 m thick
@@ -66,7 +70,8 @@ return {
 
   -- Joint ranges and torque limits [W]; gains and postures [C] unless noted.
   -- Gains: a stiff position servo like the robot's (Webots P gain 10 on velocity), kept
-  -- inside the stability bound of an explicit 1 ms step (kd * dt / I_min < 2).
+  -- inside the stability bound of the explicit 2 ms step (kd * dt / I_min < 2; 0.42 for
+  -- the elbow, I = 0.0096 kg m^2).
   joints = {
     shoulder_flex = { min_deg = -9.7, max_deg = 99.7, torque_limit = 34,
                       kp = 250, kd = 2.0,

@@ -3,5 +3,5 @@
 -- the touch time. Same mark as single_mark.lua.
 scenario{ name = "hold_through_stance", duration = 15.0, seed = 1 }
 decision.hold_through_stance = true
-mark{ id = "m1", x = 1.486, y = 0.238, hand = "left" }
+mark{ id = "m1", x = 1.442, y = 0.234, hand = "left" }
 expect.reached("m1", 0.03)

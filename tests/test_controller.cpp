@@ -36,12 +36,12 @@ constexpr std::array<int, 6> kArmJoints = {
     jointIndex(Limb::LeftArm, LimbJoint::Distal), jointIndex(Limb::RightArm, LimbJoint::Flex),
     jointIndex(Limb::RightArm, LimbJoint::Abd),   jointIndex(Limb::RightArm, LimbJoint::Distal)};
 
-// scenarios/single_mark.lua: the left hand onto (1.486, 0.238).
+// scenarios/single_mark.lua: the left hand onto (1.442, 0.234).
 Mark singleMark() {
   Mark m;
   m.id = "m1";
-  m.x = 1.486;
-  m.y = 0.238;
+  m.x = 1.442;
+  m.y = 0.234;
   m.hand = Hand::Left;
   return m;
 }

@@ -22,7 +22,7 @@ namespace {
 
 const char* kValid =
     "scenario{ name = \"fuzz\", duration = 5.0, seed = 3, log_dt = 0.02 }\n"
-    "mark{ id = \"m1\", x = 1.486, y = 0.238, hand = \"left\", radius = 0.03 }\n"
+    "mark{ id = \"m1\", x = 1.442, y = 0.234, hand = \"left\", radius = 0.03 }\n"
     "cpg.mu = 0.25 decision.touch_time = 0.4\n"
     "at(1.0, function() cpg.k_stance = 30 end)\n"
     "every(0.5, function() if sim.fell() then print(sim.time) end end)\n"

@@ -59,7 +59,7 @@ const RunResult& plainCrawl() {
 // after the reach within 20 % of the same interval of the plain crawl.
 TEST(HandPlacement, SingleMarkSpeedRecovers) {
   const RunResult& plain = plainCrawl();
-  const RunResult r = run({makeMark("m1", 1.486, 0.238, Hand::Left)}, 15.0);
+  const RunResult r = run({makeMark("m1", 1.442, 0.234, Hand::Left)}, 15.0);
   ASSERT_EQ(r.marks.size(), 1u);
   const Mark& m = r.marks[0];
   ASSERT_TRUE(m.reached);
@@ -78,7 +78,7 @@ TEST(HandPlacement, SingleMarkSpeedRecovers) {
 // two_marks.lua: left then right at the very next step, both within 3 cm, no fall.
 TEST(HandPlacement, TwoMarksInARow) {
   const RunResult r =
-      run({makeMark("left_mark", 1.486, 0.238, Hand::Left), makeMark("right_mark", 1.639, -0.101, Hand::Right)}, 10.0);
+      run({makeMark("left_mark", 1.442, 0.234, Hand::Left), makeMark("right_mark", 1.597, -0.105, Hand::Right)}, 10.0);
   ASSERT_EQ(r.marks.size(), 2u);
   for (const auto& m : r.marks) {
     EXPECT_TRUE(m.reached) << m.id;

@@ -40,6 +40,7 @@ Com calcCom(CrawlerSystem& sys) {
 TEST(Physics, FreeFallCentreOfMass) {
   PhysicsOptions opt;
   opt.start_clearance = 1.0;
+  opt.step = 0.001;  // the figures below are for 1 ms; the bound holds for any h
   const RobotModel model = defaultModel();
   CrawlerSystem sys(model, opt);
   sys.initialize();
@@ -179,11 +180,13 @@ ElbowStopRun runElbowsIntoStops(const RobotModel& model, const PhysicsOptions& o
   return r;
 }
 
-// Stop dissipation 0.5 s/rad here (the default 1.0 does not come to rest, see the next test).
+// At h = 1 ms with stop dissipation 0.5 s/rad (stable there: c h / I = 1.0; the default
+// 2 ms step needs the default 0.2, see the next test).
 TEST(Physics, JointStopAndTorqueSaturation) {
   const RobotModel model = defaultModel();
   PhysicsOptions opt;
   opt.start_clearance = 6.0;
+  opt.step = 0.001;
   opt.stop_dissipation = 0.5;
   const ElbowStopRun r = runElbowsIntoStops(model, opt);
   const int le = jointIndex(Limb::LeftArm, LimbJoint::Distal), re = jointIndex(Limb::RightArm, LimbJoint::Distal);
@@ -211,11 +214,11 @@ TEST(Physics, JointStopAndTorqueSaturation) {
     }
 }
 
-// Same with the default PhysicsOptions. The Hunt-Crossley stop adds a damping
-// k_stop d p = 300 * 1.0 * 0.0667 = 20 N·m·s/rad at the saturated penetration; the
-// forearm's inertia about the elbow is ~0.0096 kg·m² (1 kg, COM 0.082 m out, plus the
-// cylinder), so c h / I = 20 * 0.001 / 0.0096 = 2.1 > 2: the explicit damping term is
-// unstable and the elbow chatters against the stop instead of resting on it.
+// Same with the default PhysicsOptions (2 ms step). The Hunt-Crossley stop adds a damping
+// k_stop d p at the saturated penetration p = 0.0667 rad; the forearm's inertia about the
+// elbow is ~0.0096 kg·m² (1 kg, COM 0.082 m out, plus the cylinder). With d = 0.5 that is
+// 10 N·m·s/rad and c h / I = 10 * 0.002 / 0.0096 = 2.1 > 2: the explicit damping term is
+// unstable and the elbow chatters against the stop. The default d = 0.2 gives 0.8.
 TEST(Physics, JointStopComesToRestWithDefaultOptions) {
   const RobotModel model = defaultModel();
   PhysicsOptions opt;
@@ -225,7 +228,9 @@ TEST(Physics, JointStopComesToRestWithDefaultOptions) {
   std::printf("joint stops (default stop_dissipation %.1f): left elbow beyond max by %.6f rad (expected %.6f), "
               "last 0.2 s in [%.5f, %.5f], max %.4f, qdot %.3f\n",
               opt.stop_dissipation, r.pL, expectL, r.minL, r.maxL, r.maxOvershootL, r.qdotL);
-  EXPECT_LT(r.maxOvershootL, 0.1);
+  // Less stop damping than above: the forearm, driven at the torque limit, overshoots
+  // the 0.0667 rad rest penetration to ~0.125 rad before it settles.
+  EXPECT_LT(r.maxOvershootL, 0.15);
   EXPECT_LT(r.maxL - r.minL, 1e-4) << "the elbow still moves against its stop after 0.8 s";
   EXPECT_NEAR(r.pL, expectL, 1e-3);
   EXPECT_LT(std::abs(r.qdotL), 1e-3);

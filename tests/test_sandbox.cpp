@@ -156,7 +156,7 @@ TEST(Sandbox, InterruptStopsTheScript) {
 TEST(Sandbox, RequireLoadsFromTheScenarioLibrary) {
   EXPECT_EQ(runInSandbox("local h = require 'helpers'\n"
                          "assert(h.near(1.0, 1.001, 0.01) and not h.near(1.0, 1.1, 0.01))\n"
-                         "assert(h.natural_landing.left.x == 1.486)\n"
+                         "assert(h.natural_landing.left.x == 1.442)\n"
                          "assert(require 'helpers' == h, 'modules are loaded once')\n"),
             "");
 }

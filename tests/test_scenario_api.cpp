@@ -38,7 +38,7 @@ Run runScript(const std::string& name, const std::string& script, const std::str
 bool has(const Run& r, const std::string& s) { return r.output.find(s) != std::string::npos; }
 
 // The left hand's natural landing near t = 4.76 s (crawl_only.lua) with a 1 cm offset.
-const char* kLeftMark = "mark{ id = \"m1\", x = 1.486, y = 0.218, hand = \"left\" }\n";
+const char* kLeftMark = "mark{ id = \"m1\", x = 1.442, y = 0.214, hand = \"left\" }\n";
 
 }  // namespace
 

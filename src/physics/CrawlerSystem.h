@@ -11,11 +11,12 @@
 namespace crawlsim {
 
 struct PhysicsOptions {
-  double step = 0.001;            // s, fixed step of the semi-explicit Euler integrator
+  double step = 0.002;            // s, fixed step of the semi-explicit Euler integrator
   double stop_stiffness = 300;    // N·m/rad, joint-limit stops
-  // s/rad, Hunt-Crossley dissipation of the stops: 1.0 made the elbow chatter on its stop
-  // at the torque limit (c h / I = 2.1 > 2 for the explicit step); 0.5 settles.
-  double stop_dissipation = 0.5;
+  // s/rad, Hunt-Crossley dissipation of the stops. Its damping k d p grows with the
+  // penetration p: at 2 ms, 0.5 made the elbow chatter on its stop at the torque limit
+  // (c h / I = 2.1 > 2 for the explicit step) and 0.3 diverged; 0.2 settles.
+  double stop_dissipation = 0.2;
   double start_clearance = 0.002; // m between the lowest contact sphere and the ground at t=0
 };
 
