@@ -4,6 +4,7 @@
 #include <lua.h>
 #include <lualib.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -220,7 +221,7 @@ void LuaSandbox::armBudget() {
   budget_left_ = limits_.instructions_per_call;
 }
 
-void LuaSandbox::protectedCall(int nargs, int nresults, const std::string& context) {
+std::optional<std::string> LuaSandbox::callWithHandler(int nargs, int nresults) {
   int base = lua_gettop(L_) - nargs;  // index of the function
   lua_pushcfunction(L_, messageHandler);
   lua_insert(L_, base);
@@ -231,9 +232,22 @@ void LuaSandbox::protectedCall(int nargs, int nresults, const std::string& conte
     if (status == LUA_ERRMEM) msg = "out of memory: the script exceeded the memory cap of " +
                                     std::to_string(limits_.memory_bytes >> 20) + " MiB";
     lua_pop(L_, 2);  // message + handler
-    throw LuaError(context.empty() ? msg : context + ": " + msg);
+    return msg;
   }
   lua_remove(L_, base);
+  return std::nullopt;
+}
+
+void LuaSandbox::protectedCall(int nargs, int nresults, const std::string& context) {
+  if (auto msg = callWithHandler(nargs, nresults)) throw LuaError(context.empty() ? *msg : context + ": " + *msg);
+}
+
+void LuaSandbox::protectedCall(int nargs, int nresults, const char* what, double t) {
+  if (auto msg = callWithHandler(nargs, nresults)) {
+    char at[64];
+    std::snprintf(at, sizeof at, "at t=%.3f s", t);
+    throw LuaError((*what ? std::string(what) + " " + at : std::string(at)) + ": " + *msg);
+  }
 }
 
 int LuaSandbox::runString(const std::string& code, const std::string& chunkname, int nresults) {

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -43,6 +44,9 @@ class LuaSandbox {
   // Calls the function at the top of the stack (below its nargs arguments) under the
   // budget, with a traceback on error; `context` prefixes the message (e.g. "at t=4.000 s").
   void protectedCall(int nargs, int nresults, const std::string& context);
+  // The same with the context "WHAT at t=T s" ("at t=T s" when `what` is empty), formatted
+  // only if the call fails: timers and event handlers run every step.
+  void protectedCall(int nargs, int nresults, const char* what, double t);
 
   // Asynchronous interrupt (Ctrl-C): the running script stops with an error.
   void requestInterrupt() { interrupt_ = 1; }
@@ -58,6 +62,8 @@ class LuaSandbox {
   static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
   static void countHook(lua_State* L, ::lua_Debug* ar);
   void armBudget();
+  // lua_pcall under the budget with the traceback handler; the error message on failure.
+  std::optional<std::string> callWithHandler(int nargs, int nresults);
 
   lua_State* L_ = nullptr;
   SandboxLimits limits_;

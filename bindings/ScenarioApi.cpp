@@ -623,11 +623,7 @@ void ScenarioApi::runDue() {
     }
     lua_rawgeti(L, LUA_REGISTRYINDEX, t.ref);
     if (t.period == 0) luaL_unref(L, LUA_REGISTRYINDEX, t.ref);
-    std::ostringstream ctx;
-    ctx.setf(std::ios::fixed);
-    ctx.precision(3);
-    ctx << "at t=" << currentTime() << " s";
-    lua_.protectedCall(0, 0, ctx.str());
+    lua_.protectedCall(0, 0, "", currentTime());
   }
   next_due_ = 1e300;
   for (const auto& t : timers_) next_due_ = std::min(next_due_, t.next);
@@ -655,14 +651,14 @@ void pushMarkTable(lua_State* L, const Mark& m) {
 void pushHand(lua_State* L, Hand h) { lua_pushstring(L, std::string(handName(h)).c_str()); }
 
 // A boolean rule's result: true/false, or nil = ask the default rule.
-std::optional<bool> popBoolResult(lua_State* L, const std::string& ctx, const char* rule) {
+std::optional<bool> popBoolResult(lua_State* L, double t, const char* rule) {
   std::optional<bool> out;
   if (lua_isboolean(L, -1)) {
     out = lua_toboolean(L, -1) != 0;
   } else if (!lua_isnil(L, -1)) {
     const std::string type = luaL_typename(L, -1);
     lua_pop(L, 1);
-    throw LuaError(ctx + ": rules." + rule + " must return a boolean (or nil for the default rule), got " + type);
+    throw LuaError(timeContext(std::string("rules.") + rule, t) + ": rules." + rule + " must return a boolean (or nil for the default rule), got " + type);
   }
   lua_pop(L, 1);
   return out;
@@ -693,10 +689,10 @@ std::optional<double> ScenarioApi::releasedAt(const std::string& mark) const {
   return it->second;
 }
 
-void ScenarioApi::callRule(int nargs, const std::string& what) {
+void ScenarioApi::callRule(int nargs, const char* what, double t) {
   in_rule_ = true;
   try {
-    lua_.protectedCall(nargs, 1, what);
+    lua_.protectedCall(nargs, 1, what, t);
   } catch (...) {
     in_rule_ = false;
     throw;
@@ -716,22 +712,20 @@ void ScenarioApi::installRules() {
     const int ref = rule_refs_[kCanStartReach];
     if (ref == LUA_NOREF) return defCan(ctx, h);
     lua_State* L = lua_.get();
-    const std::string where = timeContext("rules.can_start_reach", ctx.t);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushHand(L, h);
     lua_pushnumber(L, d.calcSwingProgress(ctx, h));
-    callRule(2, where);
-    auto r = popBoolResult(L, where, "can_start_reach");
+    callRule(2, "rules.can_start_reach", ctx.t);
+    auto r = popBoolResult(L, ctx.t, "can_start_reach");
     return r ? *r : defCan(ctx, h);
   };
   d.chooseHand = [this, defChoose](const Ctx& ctx, const Mark& m) {
     const int ref = rule_refs_[kChooseHand];
     if (ref == LUA_NOREF) return defChoose(ctx, m);
     lua_State* L = lua_.get();
-    const std::string where = timeContext("rules.choose_hand", ctx.t);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushMarkTable(L, m);
-    callRule(1, where);
+    callRule(1, "rules.choose_hand", ctx.t);
     if (lua_isnil(L, -1)) {
       lua_pop(L, 1);
       return defChoose(ctx, m);
@@ -742,32 +736,30 @@ void ScenarioApi::installRules() {
     lua_pop(L, 1);
     if (v == "left") return Hand::Left;
     if (v == "right") return Hand::Right;
-    throw LuaError(where + ": rules.choose_hand must return \"left\", \"right\" or nil (the default rule), got " +
+    throw LuaError(timeContext("rules.choose_hand", ctx.t) + ": rules.choose_hand must return \"left\", \"right\" or nil (the default rule), got " +
                    (s ? "\"" + v + "\"" : type));
   };
   d.isReachable = [this, defReachable](const Ctx& ctx, const Mark& m, Hand h) {
     const int ref = rule_refs_[kIsReachable];
     if (ref == LUA_NOREF) return defReachable(ctx, m, h);
     lua_State* L = lua_.get();
-    const std::string where = timeContext("rules.is_reachable", ctx.t);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushMarkTable(L, m);
     pushHand(L, h);
-    callRule(2, where);
-    auto r = popBoolResult(L, where, "is_reachable");
+    callRule(2, "rules.is_reachable", ctx.t);
+    auto r = popBoolResult(L, ctx.t, "is_reachable");
     return r ? *r : defReachable(ctx, m, h);
   };
   d.shouldRelease = [this, defRelease](const Ctx& ctx, const Mark& m, Hand h, const DecisionLayer::HandTask& task) {
     const int ref = rule_refs_[kRelease];
     if (ref == LUA_NOREF) return defRelease(ctx, m, h, task);
     lua_State* L = lua_.get();
-    const std::string where = timeContext("rules.release", ctx.t);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushMarkTable(L, m);
     pushHand(L, h);
     lua_pushnumber(L, task.contact_time);
-    callRule(3, where);
-    auto r = popBoolResult(L, where, "release");
+    callRule(3, "rules.release", ctx.t);
+    auto r = popBoolResult(L, ctx.t, "release");
     if (r) return *r;
     return m.reached && defRelease(ctx, m, h, task);  // the default only once reached
   };
@@ -778,11 +770,11 @@ void ScenarioApi::callHandlers(const std::string& event, const std::function<int
   if (it == handlers_.end()) return;
   const std::vector<int> refs = it->second;  // a handler may add handlers
   lua_State* L = lua_.get();
-  const std::string where = timeContext("on(\"" + event + "\")", currentTime());
+  const std::string what = "on(\"" + event + "\")";
   for (int ref : refs) {
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     const int n = push(L);
-    lua_.protectedCall(n, 0, where);
+    lua_.protectedCall(n, 0, what.c_str(), currentTime());
   }
 }
 

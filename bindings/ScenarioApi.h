@@ -68,7 +68,7 @@ class ScenarioApi {
   int ruleRef(int rule) const { return rule_refs_[rule]; }
   bool inRule() const { return in_rule_; }
   // Calls the Lua function below nargs arguments as decision rule `what` (flags in_rule_).
-  void callRule(int nargs, const std::string& what);
+  void callRule(int nargs, const char* what, double t);
   // The release time of a mark's last release event, if any.
   std::optional<double> releasedAt(const std::string& mark) const;
 

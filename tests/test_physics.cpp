@@ -138,7 +138,7 @@ TEST(Physics, StaticSupportCarriesTheWeight) {
 // uniform gravity exerts no torque in the falling frame and the total angular momentum
 // stays zero, so once the transient has died out each elbow is in exact static balance
 // between its servo and its stop, with no contact or weight in the way.
-//   Stop (Force::MobilityLinearStop at rest): torque -k_stop p, p = q - max.
+//   Stop (the Hunt-Crossley stop of JointForce, at rest): torque -k_stop p, p = q - max.
 //   Servo: clamp(kp (target - q), +-torque_limit).
 // Left elbow, target = max + 0.5: kp (0.5 - p) >> torque_limit, so p = torque_limit / k_stop
 //   = 20 / 300 = 0.0667 rad (an unclamped servo would give kp 0.5 / (kp + k_stop) = 0.167).

@@ -46,11 +46,14 @@ Rotation frameFromAxes(const Vec3& x, const Vec3& y) {
   return Rotation(UnitVec3(x), XAxis, y, YAxis);
 }
 
-// --- Position servos: torque-limited PD toward the commanded angle and rate. ---
-class ServoForce : public Force::Custom::Implementation {
+// --- Each actuated joint: its torque-limited PD servo toward the commanded angle and
+// rate, plus its compliant limit stop. One element for all 16 joints: as 16 separate
+// Force::MobilityLinearStop elements the stops cost a cache lookup each per step. ---
+class JointForce : public Force::Custom::Implementation {
  public:
-  explicit ServoForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
+  explicit JointForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
+    const double kStop = sys_->options.stop_stiffness, dStop = sys_->options.stop_dissipation;
     for (int n = 0; n < kNumJoints; ++n) {
       const auto& spec = sys_->model.joints[n];
       const MobilizedBody& mb = sys_->jointBody(n);
@@ -59,17 +62,29 @@ class ServoForce : public Force::Custom::Implementation {
       const double u = mb.getOneU(s, MobilizerUIndex(k));
       double tau = spec.kp * (sys_->command.target[n] - q) + spec.kd * (sys_->command.target_rate[n] - u);
       tau = std::clamp(tau, -spec.torque_limit, spec.torque_limit);
+      // Hunt-Crossley stop, as Force::MobilityLinearStop defines it: -k x (1 + d qdot)
+      // beyond the upper bound, -k x (1 - d qdot) below the lower, never pulling.
+      if (q > spec.max) {
+        tau += std::min(0.0, -kStop * (q - spec.max) * (1 + dStop * u));
+      } else if (q < spec.min) {
+        tau += std::max(0.0, -kStop * (q - spec.min) * (1 - dStop * u));
+      }
       mb.applyOneMobilityForce(s, MobilizerUIndex(k), tau, mobility);
     }
   }
-  // Potential of the saturated spring (exact while the target is held), damping excluded.
+  // Potential of the saturated servo spring (exact while the target is held) and of the
+  // stop springs; damping excluded.
   Real calcPotentialEnergy(const State& s) const override {
+    const double kStop = sys_->options.stop_stiffness;
     Real pe = 0;
     for (int n = 0; n < kNumJoints; ++n) {
       const auto& spec = sys_->model.joints[n];
-      if (spec.kp <= 0) continue;
       const MobilizedBody& mb = sys_->jointBody(n);
-      const double e = std::abs(sys_->command.target[n] - mb.getOneQ(s, MobilizerQIndex(sys_->jointCoordinate(n))));
+      const double q = mb.getOneQ(s, MobilizerQIndex(sys_->jointCoordinate(n)));
+      const double x = q > spec.max ? q - spec.max : q < spec.min ? q - spec.min : 0.0;
+      pe += 0.5 * kStop * x * x;
+      if (spec.kp <= 0) continue;
+      const double e = std::abs(sys_->command.target[n] - q);
       const double eSat = spec.torque_limit / spec.kp;
       pe += e <= eSat ? 0.5 * spec.kp * e * e : spec.torque_limit * e - 0.5 * spec.torque_limit * eSat;
     }
@@ -186,13 +201,8 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   site(ContactSite::LeftUpperArm, proximal[LA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
   site(ContactSite::RightUpperArm, proximal[RA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
 
-  Force::Custom(forces, new ServoForce(this));
+  Force::Custom(forces, new JointForce(this));
   Force::Custom(forces, new GroundContactForce(this));
-  for (int n = 0; n < kNumJoints; ++n) {
-    const auto& spec = model.joints[n];
-    Force::MobilityLinearStop(forces, jointBody(n), MobilizerQIndex(jointCoordinate(n)),
-                              options.stop_stiffness, options.stop_dissipation, spec.min, spec.max);
-  }
   for (int n = 0; n < kNumJoints; ++n) {
     command.target[n] = model.joints[n].posture;
     command.target_rate[n] = 0;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
@@ -11,6 +12,22 @@
 namespace crawlsim {
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
+
+// ",<v>" as printf's "%.*f" (fixed) or "%.*g" (general) writes it. std::to_chars parses no
+// format string and reads no locale: a row of ~115 numbers costs a third of what
+// fmt::format_to did (bench/RESULTS.md).
+void appendNumber(std::string& out, double v, std::chars_format how, int precision) {
+  char buf[128];
+  buf[0] = ',';
+  const auto r = std::to_chars(buf + 1, buf + sizeof buf, v, how, precision);
+  if (r.ec == std::errc{}) {
+    out.append(buf, r.ptr);
+  } else {  // |v| too large for the buffer in fixed notation: a diverged run's last row
+    out += ',';
+    fmt::format_to(std::back_inserter(out), "{:.{}g}", v, precision);
+  }
+}
+void appendFixed(std::string& out, double v, int digits) { appendNumber(out, v, std::chars_format::fixed, digits); }
 constexpr ContactSite kLoggedSites[] = {ContactSite::LeftHand, ContactSite::RightHand, ContactSite::LeftKnee,
                                         ContactSite::RightKnee, ContactSite::LeftFoot, ContactSite::RightFoot};
 }  // namespace
@@ -54,27 +71,32 @@ void TrajectoryLog::open(const std::string& path) {
 void TrajectoryLog::append(const Simulation& sim) {
   const auto& s = sim.getSensors();
   const auto& ctl = sim.controller();
-  auto out = std::back_inserter(buffer_);
   const auto& R = s.torso_rotation;
   // Z-Y-X (yaw, pitch, roll) angles of the torso; pitch > 0 is nose up.
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   const double pitch = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));
-  fmt::format_to(out, "{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}", s.time, s.torso_position.x(),
-                 s.torso_position.y(), s.torso_position.z(), roll, pitch, yaw);
+  // The time first, without a leading comma.
+  char t[64];
+  buffer_.append(t, std::to_chars(t, t + sizeof t, s.time, std::chars_format::fixed, 4).ptr);
+  for (double v : {s.torso_position.x(), s.torso_position.y(), s.torso_position.z(), roll, pitch, yaw})
+    appendFixed(buffer_, v, 6);
   const auto& cpg = ctl.getCpgState();
-  for (int l = 0; l < kNumLimbs; ++l)
-    fmt::format_to(out, ",{:.6f},{:.6f},{:.5f}", cpg[l].x, cpg[l].y, ctl.calcPhase(limbAt(l)));
+  for (int l = 0; l < kNumLimbs; ++l) {
+    appendFixed(buffer_, cpg[l].x, 6);
+    appendFixed(buffer_, cpg[l].y, 6);
+    appendFixed(buffer_, ctl.calcPhase(limbAt(l)), 5);
+  }
   const auto& cmd = ctl.getCommand();
   for (int n = 0; n < kNumJoints; ++n)
-    fmt::format_to(out, ",{:.6f},{:.6f},{:.6f},{:.6f}", cmd.target[n], s.q[n], ctl.calcRhythmicTarget(n),
-                   ctl.getDiscrete(n));
-  for (auto site : kLoggedSites) fmt::format_to(out, ",{}", s.contact[index(site)].touching ? 1 : 0);
-  for (auto site : kLoggedSites) fmt::format_to(out, ",{:.3f}", s.contact[index(site)].normal_force);
-  for (const auto& p : s.hand_position) fmt::format_to(out, ",{:.6f},{:.6f},{:.6f}", p.x(), p.y(), p.z());
+    for (double v : {cmd.target[n], s.q[n], ctl.calcRhythmicTarget(n), ctl.getDiscrete(n)}) appendFixed(buffer_, v, 6);
+  for (auto site : kLoggedSites) buffer_ += s.contact[index(site)].touching ? ",1" : ",0";
+  for (auto site : kLoggedSites) appendFixed(buffer_, s.contact[index(site)].normal_force, 3);
+  for (const auto& p : s.hand_position)
+    for (double v : {p.x(), p.y(), p.z()}) appendFixed(buffer_, v, 6);
   // The registry's accessor is written for writes; here it is only read.
   auto& params = const_cast<ControllerParams&>(ctl.params());
-  for (const auto& spec : paramRegistry()) fmt::format_to(out, ",{:.6g}", spec.ref(params));
+  for (const auto& spec : paramRegistry()) appendNumber(buffer_, spec.ref(params), std::chars_format::general, 6);
   buffer_ += '\n';
   if (buffer_.size() > kFlushBytes) flush();
 }
