@@ -68,6 +68,7 @@ add_library(crawlsim_core STATIC
   src/model/ModelLoader.cpp
   src/control/Cpg.cpp
   src/control/ArmKinematics.cpp
+  src/control/SupportPolygon.cpp
   src/control/DecisionLayer.cpp
   src/control/Controller.cpp
   src/params/ParamRegistry.cpp

@@ -256,6 +256,7 @@ int l_sim_mark(lua_State* L) {
     if (auto r = a.releasedAt(m.id)) lua_pushnumber(L, *r), lua_setfield(L, -2, "released_s");
     lua_pushnumber(L, m.radius), lua_setfield(L, -2, "radius");
     lua_pushinteger(L, m.attempts), lua_setfield(L, -2, "attempts");
+    lua_pushinteger(L, m.unsafe_skips), lua_setfield(L, -2, "unsafe_skips");
     return 1;
   }
   lua_pushnil(L);
@@ -668,7 +669,7 @@ std::optional<bool> popBoolResult(lua_State* L, double t, const char* rule) {
 
 const std::vector<std::string>& ScenarioApi::eventNames() {
   static const std::vector<std::string> names = {"stance",  "swing",   "reach_start", "touchdown",
-                                                 "reached", "released", "fall"};
+                                                 "reached", "released", "skipped_unsafe", "fall"};
   return names;
 }
 

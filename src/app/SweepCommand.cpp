@@ -264,6 +264,7 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   rec["error_m"] = m && m->error_m ? ordered_json(*m->error_m) : ordered_json(nullptr);
   rec["fell"] = met.fell();
   rec["fall_time_s"] = met.fallTime() ? ordered_json(*met.fallTime()) : ordered_json(nullptr);
+  rec["unsafe_skips"] = m ? m->unsafe_skips : 0;  // swings the safety check refused the reach
   // Speed over 3 s before the reach and 5 s after its end; recovery = how much of the
   // plain crawl's travel over those 5 s this run made (1 = no lasting cost).
   const double tReach = m && m->reach_start_s ? *m->reach_start_s : NAN;

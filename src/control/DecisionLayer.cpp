@@ -1,6 +1,7 @@
 #include "control/DecisionLayer.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace crawlsim {
 namespace {
@@ -45,6 +46,7 @@ void DecisionLayer::reset() {
   for (auto& arm : landing_bias_) arm.fill(Eigen::Vector2d::Zero());
   pending_valid_ = {};
   hand_down_ = {};
+  unsafe_this_swing_ = {};
   calibrated_steps_ = {};
   onset_cache_t_ = {-1, -1};
   events_.clear();
@@ -134,6 +136,23 @@ const Cpg::StanceOnset& DecisionLayer::stanceOnset(const Context& ctx, Hand h) c
   return onset_cache_[i];
 }
 
+DecisionLayer::ReachSupport DecisionLayer::calcReachSupport(const Context& ctx, const Mark& m, Hand h) const {
+  const auto& s = *ctx.sensors;
+  const Hand other = h == Hand::Left ? Hand::Right : Hand::Left;
+  const Cpg::StanceOnset next =
+      ctx.cpg->predictStanceOnset(*ctx.cpg_state, armOf(other), kPredictStep, kPredictHorizon);
+  ReachSupport r;
+  r.horizon = next.found ? next.time : stanceOnset(ctx, h).time;
+  const Eigen::Vector2d v = velocity_avg_.head<2>();
+  r.com = s.com_position.head<2>() + v * r.horizon;
+  // The knees move on with the body on average (each steps about once in that time).
+  const Point2 lk = s.contact[index(ContactSite::LeftKnee)].point.head<2>() + v * r.horizon;
+  const Point2 rk = s.contact[index(ContactSite::RightKnee)].point.head<2>() + v * r.horizon;
+  r.polygon = calcConvexHull({Point2(m.x, m.y), lk, rk});
+  r.margin = calcSupportMargin(r.polygon, r.com);
+  return r;
+}
+
 Eigen::Vector3d DecisionLayer::predictTorsoPosition(const Context& ctx, Hand h) const {
   const auto& onset = stanceOnset(ctx, h);
   return ctx.sensors->torso_position + velocity_avg_ * (onset.found ? onset.time : 0.0);
@@ -210,6 +229,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
     const bool stance = Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
     const bool swingStarted = was_stance_[hi] && !stance;
     was_stance_[hi] = stance;
+    if (stance) unsafe_this_swing_[hi] = false;  // judged again next swing
     const bool touchdownNow = contact.touching && !hand_down_[hi];
     hand_down_[hi] = contact.touching;
 
@@ -254,7 +274,17 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = static_cast<int>(i);
       }
-      if (best >= 0) startReach(ctx, h, best);
+      if (best >= 0 && p_->decision.safety_check > 0.5 && !unsafe_this_swing_[hi]) {
+        const ReachSupport support = calcReachSupport(ctx, marks_[best], h);
+        if (support.margin < p_->decision.safety_margin) {
+          unsafe_this_swing_[hi] = true;
+          char why[96];
+          std::snprintf(why, sizeof why, "support margin %.3f m < %.3f m", support.margin, p_->decision.safety_margin);
+          marks_[best].unsafe_skips++;
+          emit(ReachEvent::Kind::SkippedUnsafe, ctx.t, marks_[best], h, 0, why);
+        }
+      }
+      if (best >= 0 && !unsafe_this_swing_[hi]) startReach(ctx, h, best);
       continue;
     }
 

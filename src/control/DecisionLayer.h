@@ -11,6 +11,7 @@
 #include "control/Cpg.h"
 #include "control/Mark.h"
 #include "control/Parameters.h"
+#include "control/SupportPolygon.h"
 #include "physics/RobotSensors.h"
 
 namespace crawlsim {
@@ -91,6 +92,20 @@ class DecisionLayer {
   // Calibrated landing error of natural steps at the current swing progress.
   Eigen::Vector2d getLandingBias(const Context& ctx, Hand h) const;
 
+  // The reach safety check (paper section V: a ZMP criterion could tell whether a reach is
+  // safe). For a crawl at ~0.3 m/s the accelerations are small next to g, so the ZMP is
+  // the centre of mass's ground projection. After hand h lands on the mark, the other hand
+  // swings: until it comes down again, the robot stands on the mark and the knees. The
+  // margin is how far inside that polygon the COM, carried on at the smoothed torso
+  // velocity, lies at the other hand's next stance onset.
+  struct ReachSupport {
+    double margin = 0;               // m, > 0 inside (calcSupportMargin)
+    Point2 com = Point2::Zero();     // predicted COM projection
+    std::vector<Point2> polygon;     // counter-clockwise support polygon
+    double horizon = 0;              // s from now to the other hand's stance onset
+  };
+  ReachSupport calcReachSupport(const Context& ctx, const Mark& m, Hand h) const;
+
  private:
   void startReach(const Context& ctx, Hand h, int markIndex);
   void updateGoal(const Context& ctx, Hand h, bool holding);
@@ -112,6 +127,7 @@ class DecisionLayer {
   std::array<std::array<bool, kBins>, 2> pending_valid_{};
   std::array<std::array<int, kBins>, 2> calibrated_steps_{};
   std::array<bool, 2> hand_down_{};
+  std::array<bool, 2> unsafe_this_swing_{};  // a reach was judged unsafe: none this swing
   static int progressBin(double progress);
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
   mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};

@@ -19,10 +19,11 @@ struct Mark {
   std::optional<Hand> used_hand;
   std::optional<double> reach_start_s, touchdown_s, error_m, reached_s;
   int attempts = 0;
+  int unsafe_skips = 0;         // swings in which the safety check refused the reach
 };
 
 struct ReachEvent {
-  enum class Kind { ReachStart, Touchdown, Reached, Released, Aborted };
+  enum class Kind { ReachStart, Touchdown, Reached, Released, SkippedUnsafe, Aborted };
   Kind kind;
   double t = 0;
   std::string mark;
@@ -37,6 +38,7 @@ inline const char* toString(ReachEvent::Kind k) {
     case ReachEvent::Kind::Touchdown: return "touchdown";
     case ReachEvent::Kind::Reached: return "reached";
     case ReachEvent::Kind::Released: return "released";
+    case ReachEvent::Kind::SkippedUnsafe: return "skipped_unsafe";
     default: return "aborted";
   }
 }

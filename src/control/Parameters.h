@@ -58,6 +58,14 @@ struct DecisionParams {
   double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
   double landing_calibration = 1;    // 1: correct IK aims by the natural steps' landing error
   double calibration_gain = 0.5;     // weight of the newest natural step in that correction
+  // Reach safety check (the paper's proposed ZMP control): 1 skips a reach when the centre
+  // of mass, predicted to the moment the other hand comes down again, would lie less than
+  // safety_margin inside the support polygon of the mark and the knees
+  // (DecisionLayer::calcReachSupport). Negative: the trot balances dynamically, a natural
+  // step has the COM ~1 cm outside that polygon then; in the falls sweep
+  // (scenarios/sweeps/reach_safety.lua) reaches beyond -6 cm fell, none within was lost.
+  double safety_check = 1;
+  double safety_margin = -0.06;      // m
 };
 
 struct ControllerParams {

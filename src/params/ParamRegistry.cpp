@@ -36,6 +36,8 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "freeze_on_touchdown", "0/1", 0, 1, "1: at touchdown the discrete goal becomes its current output", CRAWLSIM_REF(decision.freeze_on_touchdown), true},
       {"decision", "aim_at_ground", "0/1", 0, 1, "1: IK aims at the mark on the ground; 0: at the natural landing height", CRAWLSIM_REF(decision.aim_at_ground), true},
       {"decision", "reach_slack", "m", 0, 0.1, "targets this far beyond the arm's reach are aimed at full reach", CRAWLSIM_REF(decision.reach_slack)},
+      {"decision", "safety_check", "0/1", 0, 1, "1: skip reaches whose predicted support polygon would not hold the centre of mass", CRAWLSIM_REF(decision.safety_check), true},
+      {"decision", "safety_margin", "m", -0.2, 0.2, "how far inside the support polygon the predicted centre of mass must stay", CRAWLSIM_REF(decision.safety_margin)},
       {"decision", "update_dt", "s", 0.001, 0.5, "time between IK goal updates", CRAWLSIM_REF(decision.update_dt)},
       {"decision", "landing_calibration", "0/1", 0, 1, "1 corrects IK aims by the landing error of natural steps", CRAWLSIM_REF(decision.landing_calibration), true},
       {"decision", "calibration_gain", "1", 0, 1, "weight of the newest natural step in the landing correction", CRAWLSIM_REF(decision.calibration_gain)},

@@ -330,6 +330,10 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
     const Vec3 p = I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station);
     out.hand_position[h] = {p[0], p[1], p[2]};
   }
+  const Vec3 com = I.matter.calcSystemMassCenterLocationInGround(s);
+  const Vec3 comV = I.matter.calcSystemMassCenterVelocityInGround(s);
+  out.com_position = {com[0], com[1], com[2]};
+  out.com_velocity = {comV[0], comV[1], comV[2]};
 }
 
 const JointCommand& CrawlerSystem::getInitialCommand() const { return impl_->initial_command; }

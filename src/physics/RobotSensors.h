@@ -23,6 +23,9 @@ struct RobotSensors {
   std::array<double, kNumJoints> q{}, qdot{};
   std::array<ContactReading, kNumContactSites> contact{};
   std::array<Eigen::Vector3d, 2> hand_position{};  // hand contact centres, ground frame
+  // Whole-body centre of mass and its velocity, ground frame (the reach safety check).
+  Eigen::Vector3d com_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
 };
 
 // Servo set points, one per actuated joint (order of kJointNames).

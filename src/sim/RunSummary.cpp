@@ -43,7 +43,7 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
                      {"touchdown_s", opt(mk.touchdown_s)},
                      {"error_m", opt(mk.error_m)},
                      {"reached_s", opt(mk.reached_s)},
-                     {"attempts", mk.attempts}});
+                     {"attempts", mk.attempts}, {"unsafe_skips", mk.unsafe_skips}});
   }
   j["marks"] = marks;
   ordered_json ex = ordered_json::array();
