@@ -42,10 +42,15 @@ def good(r, tol):
 def heatmap(args):
     rows = load(args.csv)
     need(rows, args.csv, args.x, args.y, "reached", "error_m", "fell")
-    facets = sorted({r[args.facet] for r in rows}) if args.facet else [None]
+    # --facet a,b: one panel per combination of the columns' values.
+    cols = args.facet.split(",") if args.facet else []
+    if cols:
+        need(rows, args.csv, *cols)
+    key = lambda r: tuple(r[c] for c in cols)
+    facets = sorted({key(r) for r in rows}) if cols else [None]
     fig, axes = plt.subplots(1, len(facets), figsize=(5.5 * len(facets), 4.6), squeeze=False)
     for ax, facet in zip(axes[0], facets):
-        sub = [r for r in rows if facet is None or r[args.facet] == facet]
+        sub = [r for r in rows if facet is None or key(r) == facet]
         xs = sorted({float(r[args.x]) for r in sub})
         ys = sorted({float(r[args.y]) for r in sub})
         grid = np.full((len(ys), len(xs)), np.nan)
@@ -66,8 +71,10 @@ def heatmap(args):
         ax.set_xlabel(f"{args.x} [cm]")
         ax.set_ylabel(f"{args.y} [cm]")
         n_ok = sum(good(r, args.tol) for r in sub)
-        ax.set_title(f"{args.facet} = {facet}: {n_ok}/{len(sub)} within {100 * args.tol:.0f} cm" if facet
-                     else f"{n_ok}/{len(sub)} within {100 * args.tol:.0f} cm")
+        n_fell = sum(r["fell"] == "1" for r in sub)
+        label = ", ".join(f"{c} = {v}" for c, v in zip(cols, facet)) if facet else ""
+        ax.set_title((label + "\n" if label else "") +
+                     f"{n_ok}/{len(sub)} within {100 * args.tol:.0f} cm, {n_fell} fell (x)", fontsize=9)
         fig.colorbar(im, ax=ax, label="placement error [cm] (grey: missed)")
     fig.suptitle(args.title or "mark reached within tolerance, by offset from the natural landing")
     fig.tight_layout()

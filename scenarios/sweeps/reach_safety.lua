@@ -1,0 +1,29 @@
+-- The reach safety check (issue 7, the paper's proposed ZMP control): far marks, with and
+-- without it. decision.reach_distance is widened to 0.3 m so that the decision layer
+-- attempts marks up to 15 cm behind or ahead of the natural landing, which the default
+-- 0.12 m would mostly refuse: 7 x 7 offsets (forward and outward -15..+15 cm) for each hand,
+-- each with decision.safety_check off and on = 196 points, 12 s runs of single_mark.lua's
+-- crawl with one mark placed relative to the fifth natural landing of that hand.
+sweep{
+  name = "reach_safety",
+  base = "../crawl_only.lua",
+  duration = 12.0,
+  axes = {
+    { name = "decision.safety_check", values = { 0, 1 } },
+    { name = "decision.reach_distance", values = { 0.3 } },
+    { name = "hand", values = { "left", "right" } },
+    { name = "dx", values = range(-0.15, 0.15, 0.05) },
+    { name = "dy", values = range(-0.15, 0.15, 0.05) },
+  },
+  setup = function(p)
+    local limb, after = p.hand .. "_arm", (p.hand == "left") and 4.5 or 5.0
+    for _, td in ipairs(baseline_touchdowns) do
+      if td.limb == limb and td.t > after then
+        local out = (p.hand == "left") and 1 or -1  -- outward: +y left, -y right
+        mark{ id = "m", x = td.x + p.dx, y = td.y + out * p.dy, hand = p.hand }
+        return
+      end
+    end
+    error("no natural landing of the " .. p.hand .. " hand after " .. after .. " s")
+  end,
+}
