@@ -289,7 +289,7 @@ TEST(ArmKinematics, ForwardKinematicsMatchesSimbody) {
     EXPECT_NEAR(s.q[jointIndex(l, LimbJoint::Distal)], m.joint(l, LimbJoint::Distal).posture, 1e-12);
     EXPECT_LT(fkVsSimbody(s, m, h), 1e-9) << handName(h) << " at the initial posture";
   }
-  // Asymmetric, in-range targets for the two arms; 300 steps of 1 ms move the joints.
+  // Asymmetric, in-range targets for the two arms; 300 steps (0.6 s at the default 2 ms) move the joints.
   JointCommand cmd = sys.getInitialCommand();
   cmd.target[jointIndex(Limb::LeftArm, LimbJoint::Flex)] = 0.4;
   cmd.target[jointIndex(Limb::LeftArm, LimbJoint::Abd)] = 0.6;

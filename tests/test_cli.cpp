@@ -127,7 +127,7 @@ TEST(Cli, RunawayCallbackEndsWithBudgetError) {
 
 TEST(Cli, DivergenceIsExit3WithLogs) {
   const auto out = outDir("diverge");
-  // A ground contact 1e5 times too stiff for the 1 ms explicit step: the run blows up.
+  // A ground contact 1e5 times too stiff for the 2 ms explicit step: the run blows up.
   const std::string file = scenarioWithModelEdit("diverge", "stiffness = 2.0e4,", "stiffness = 2.0e9,");
   auto r = runCrawlsim("run " + file + " --quiet --out " + out.string());
   EXPECT_EQ(r.code, 3) << r.output;
