@@ -180,7 +180,7 @@ Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h)
   return s.torso_rotation * calcArmForwardKinematics(arm(h), q) + predictTorsoPosition(ctx, h);
 }
 
-void DecisionLayer::startReach(const Context& ctx, Hand h, int mi) {
+void DecisionLayer::startReach(const Context& ctx, Hand h, int mi, const std::string& detail) {
   auto& task = tasks_[static_cast<int>(h)];
   Mark& m = marks_[mi];
   task = HandTask{};
@@ -190,7 +190,7 @@ void DecisionLayer::startReach(const Context& ctx, Hand h, int mi) {
   m.attempts++;
   if (!m.reach_start_s) m.reach_start_s = ctx.t;
   m.used_hand = h;
-  emit(ReachEvent::Kind::ReachStart, ctx.t, m, h);
+  emit(ReachEvent::Kind::ReachStart, ctx.t, m, h, 0, detail);
   updateGoal(ctx, h, false);
 }
 
@@ -274,17 +274,22 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = static_cast<int>(i);
       }
-      if (best >= 0 && p_->decision.safety_check > 0.5 && !unsafe_this_swing_[hi]) {
+      if (best < 0 || unsafe_this_swing_[hi]) continue;
+      std::string detail;
+      if (p_->decision.safety_check > 0.5) {
         const ReachSupport support = calcReachSupport(ctx, marks_[best], h);
+        char text[96];
+        std::snprintf(text, sizeof text, "support margin %.3f m", support.margin);
+        detail = text;
         if (support.margin < p_->decision.safety_margin) {
           unsafe_this_swing_[hi] = true;
-          char why[96];
-          std::snprintf(why, sizeof why, "support margin %.3f m < %.3f m", support.margin, p_->decision.safety_margin);
+          std::snprintf(text, sizeof text, " < %.3f m", p_->decision.safety_margin);
           marks_[best].unsafe_skips++;
-          emit(ReachEvent::Kind::SkippedUnsafe, ctx.t, marks_[best], h, 0, why);
+          emit(ReachEvent::Kind::SkippedUnsafe, ctx.t, marks_[best], h, 0, detail + text);
+          continue;
         }
       }
-      if (best >= 0 && !unsafe_this_swing_[hi]) startReach(ctx, h, best);
+      startReach(ctx, h, best, detail);
       continue;
     }
 

@@ -107,7 +107,7 @@ class DecisionLayer {
   ReachSupport calcReachSupport(const Context& ctx, const Mark& m, Hand h) const;
 
  private:
-  void startReach(const Context& ctx, Hand h, int markIndex);
+  void startReach(const Context& ctx, Hand h, int markIndex, const std::string& detail);
   void updateGoal(const Context& ctx, Hand h, bool holding);
   void release(const Context& ctx, Hand h, const char* why);
   void emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, double err = 0, std::string detail = {});
