@@ -14,4 +14,19 @@ function helpers.near(a, b, tol)
   return a ~= nil and b ~= nil and math.abs(a - b) <= tol
 end
 
+-- For sweeps (scenarios/sweeps/): a mark for point p = { hand, dx, dy } placed dx forward
+-- and dy outward (+y for the left hand, -y for the right) of that hand's first natural
+-- landing after its fifth step (t > 4.5 s left, 5.0 s right) in the sweep's baseline crawl.
+function helpers.mark_near_landing(p, touchdowns)
+  local limb, after = p.hand .. "_arm", (p.hand == "left") and 4.5 or 5.0
+  for _, td in ipairs(touchdowns) do
+    if td.limb == limb and td.t > after then
+      local out = (p.hand == "left") and 1 or -1
+      mark{ id = "m", x = td.x + p.dx, y = td.y + out * p.dy, hand = p.hand }
+      return
+    end
+  end
+  error("no natural landing of the " .. p.hand .. " hand after " .. after .. " s")
+end
+
 return helpers

@@ -13,15 +13,6 @@ sweep{
     { name = "dy", values = range(-0.04, 0.04, 0.02) },
   },
   setup = function(p)
-    local limb, after = p.hand .. "_arm", (p.hand == "left") and 4.5 or 5.0
-    for _, td in ipairs(baseline_touchdowns) do
-      if td.limb == limb and td.t > after then
-        -- outward is +y for the left hand, -y for the right one
-        local out = (p.hand == "left") and 1 or -1
-        mark{ id = "m", x = td.x + p.dx, y = td.y + out * p.dy, hand = p.hand }
-        return
-      end
-    end
-    error("no natural landing of the " .. p.hand .. " hand after " .. after .. " s")
+    require("helpers").mark_near_landing(p, baseline_touchdowns)
   end,
 }
