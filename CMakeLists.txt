@@ -78,6 +78,7 @@ add_library(crawlsim_core STATIC
   src/sim/TrajectoryLog.cpp
   src/sim/EventLog.cpp
   src/sim/RunSummary.cpp
+  src/app/ScenarioSession.cpp
   src/app/RunCommand.cpp
   src/app/FigureData.cpp
   src/app/ReplCommand.cpp

@@ -31,6 +31,7 @@
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
 #include "app/RunCommand.h"
+#include "app/ScenarioSession.h"
 #include "model/ModelLoader.h"
 #include "sim/Simulation.h"
 #include "sim/EventLog.h"
@@ -66,28 +67,20 @@ struct RunOptions {
 // The loop of src/app/RunCommand.cpp runScenario(), with wall-clock probes around each part.
 RunResult runOnce(const RunOptions& o) {
   RunResult r;
-  ControllerParams params;
-  LuaSandbox lua({}, 1);
-  lua.setModuleDirectory((fs::path(o.scenario).parent_path() / "lib").string());
-  ScenarioApi api(lua, params);
+  ScenarioSession session(o.scenario);
   try {
-    api.load(o.scenario);
+    session.load();
   } catch (const LuaError& e) {
     r.error = e.what();
     return r;
   }
-  ScenarioConfig& cfg = api.config();
+  ScenarioConfig& cfg = session.config();
   if (o.step > 0) cfg.step = o.step;
   if (o.duration > 0) cfg.duration = o.duration;
-  RobotModel model = loadRobotModel(resolveModelPath(cfg.model, o.scenario));
+  Simulation& sim = session.start();
+  ScenarioApi& api = session.api();
   fs::create_directories(o.out);
-
-  PhysicsOptions physics;
-  physics.step = cfg.step;
-  Simulation sim(model, &params, physics);
   TrajectoryLog log;
-  sim.initialize();
-  api.attach(&sim);
   EventLog events;
   events.open((o.out / "events.csv").string());
   auto writeEvents = [&](bool dispatch) {

@@ -1,4 +1,5 @@
 #include "app/ReplCommand.h"
+#include "app/ScenarioSession.h"
 
 #include <editline/readline.h>
 #include <lauxlib.h>
@@ -306,37 +307,24 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
 }  // namespace
 
 int runRepl(const ReplRequest& req) {
-  ControllerParams params;
-  LuaSandbox lua({}, 1);
-  ScenarioApi api(lua, params);
-  std::string scenarioFile = req.scenario;
-  if (!scenarioFile.empty()) {
-    lua.setModuleDirectory((fs::path(scenarioFile).parent_path() / "lib").string());
-    if (!fs::exists(scenarioFile)) {
-      std::cerr << "crawlsim: " << scenarioFile << ": no such scenario file\n";
-      return kExitBadInput;
-    }
-    try {
-      api.load(scenarioFile);
-    } catch (const LuaError& e) {
-      std::cerr << "crawlsim: " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  } else {
-    api.config().name = "repl";
-  }
-  RobotModel model;
+  ScenarioSession session(req.scenario);
+  const std::string& scenarioFile = req.scenario;
   try {
-    model = loadRobotModel(resolveModelPath(api.config().model, scenarioFile.empty() ? "scenarios/repl.lua" : scenarioFile));
+    session.load();
+  } catch (const LuaError& e) {
+    std::cerr << "crawlsim: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (scenarioFile.empty()) session.config().name = "repl";
+  try {
+    session.start();
   } catch (const ModelError& e) {
     std::cerr << "crawlsim: model: " << e.what() << "\n";
     return kExitBadInput;
   }
-  PhysicsOptions physics;
-  physics.step = api.config().step;
-  Simulation sim(model, &params, physics);
-  sim.initialize();
-  api.attach(&sim);
+  Simulation& sim = session.sim();
+  ScenarioApi& api = session.api();
+  LuaSandbox& lua = session.lua();
   ReplSession s{&api, &sim, 3600};
   lua_State* L = lua.get();
   installReplFunctions(L, &s);

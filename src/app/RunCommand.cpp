@@ -1,4 +1,5 @@
 #include "app/RunCommand.h"
+#include "app/ScenarioSession.h"
 
 #include <unistd.h>
 
@@ -78,35 +79,26 @@ std::string resolveModelPath(const std::string& model, const std::string& scenar
 }
 
 int runScenario(const RunRequest& req) {
-  ControllerParams params;
-  LuaSandbox lua({}, req.seed.value_or(1));
-  lua.setModuleDirectory((fs::path(scenarioDir(req.scenario)) / "lib").string());
-  ScenarioApi api(lua, params);
-  if (req.seed) api.setSeedOverride(*req.seed);
-
+  ScenarioSession session(req.scenario, req.seed.value_or(1));
+  if (req.seed) session.api().setSeedOverride(*req.seed);
   // 1. Configuration phase: the script's top level.
-  if (!fs::exists(req.scenario)) {
-    std::cerr << "crawlsim: " << req.scenario << ": no such scenario file\n";
-    return kExitBadInput;
-  }
   try {
-    api.load(req.scenario);
+    session.load();
   } catch (const LuaError& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
-  ScenarioConfig& cfg = api.config();
+  ScenarioConfig& cfg = session.config();
   if (req.duration) cfg.duration = *req.duration;
   if (req.seed) cfg.seed = *req.seed;
 
-  RobotModel model;
+  // 2. The model and the simulation at t = 0.
   try {
-    model = loadRobotModel(resolveModelPath(cfg.model, req.scenario));
+    session.start();
   } catch (const ModelError& e) {
     std::cerr << "crawlsim: model: " << e.what() << "\n";
     return kExitBadInput;
   }
-
   const fs::path out = req.out_dir ? fs::path(*req.out_dir) : fs::path("out") / cfg.name;
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -115,21 +107,14 @@ int runScenario(const RunRequest& req) {
     return kExitBadInput;
   }
 
-  // 2. Simulation phase.
-  PhysicsOptions physics;
-  physics.step = cfg.step;
-  Simulation sim(model, &params, physics);
+  // 3. Simulation phase.
+  Simulation& sim = session.sim();
+  ScenarioApi& api = session.api();
+  LuaSandbox& lua = session.lua();
   TrajectoryLog log;
   RunSummaryInfo info;
   info.scenario = cfg.name;
   info.seed = cfg.seed;
-  try {
-    sim.initialize();
-  } catch (const std::exception& e) {
-    std::cerr << "crawlsim: model: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  api.attach(&sim);
   // --viz: frames at ~30 Hz of simulated time, Sampling mode drops what the viewer can't show.
   std::unique_ptr<CrawlerView> view;
   if (req.viz) view = std::make_unique<CrawlerView>(sim);

@@ -1,4 +1,5 @@
 #include "app/SnapshotCommand.h"
+#include "app/ScenarioSession.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -149,21 +150,15 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
     }
 
   // The scenario, as `crawlsim run` loads it (outputs aside).
-  ControllerParams params;
-  LuaSandbox lua({}, 1);
-  const fs::path scenarioPath(req.scenario);
-  lua.setModuleDirectory(((scenarioPath.has_parent_path() ? scenarioPath.parent_path() : fs::path(".")) / "lib").string());
-  ScenarioApi api(lua, params);
+  ScenarioSession session(req.scenario);
   try {
-    api.load(req.scenario);
+    session.load();
   } catch (const LuaError& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
-  const ScenarioConfig& cfg = api.config();
-  RobotModel model;
   try {
-    model = loadRobotModel(resolveModelPath(cfg.model, req.scenario));
+    session.start();
   } catch (const ModelError& e) {
     std::cerr << "crawlsim: model: " << e.what() << "\n";
     return kExitBadInput;
@@ -174,16 +169,8 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
     std::cerr << "crawlsim: cannot create output folder " << req.out_dir << ": " << ec.message() << "\n";
     return kExitBadInput;
   }
-  PhysicsOptions physics;
-  physics.step = cfg.step;
-  Simulation sim(model, &params, physics);
-  try {
-    sim.initialize();
-  } catch (const std::exception& e) {
-    std::cerr << "crawlsim: model: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  api.attach(&sim);
+  Simulation& sim = session.sim();
+  ScenarioApi& api = session.api();
 
   CrawlerViewOptions vo;
   vo.title = fmt::format("crawlsim snapshot {}", getpid());

@@ -1,4 +1,5 @@
 #include "app/SweepCommand.h"
+#include "app/ScenarioSession.h"
 
 #include <lauxlib.h>
 #include <lua.h>
@@ -179,15 +180,14 @@ struct Baseline {
 // Runs one scenario (the base, with the sweep's point applied) and returns its record.
 ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long index, const Baseline* baseline,
                       Baseline* recordBaseline) {
-  ControllerParams params;
-  LuaSandbox lua({}, 1);
-  lua.setModuleDirectory((fs::path(spec.base).parent_path() / "lib").string());
+  ScenarioSession session(spec.base);
+  LuaSandbox& lua = session.lua();
+  ScenarioApi& api = session.api();
   installSweepGlobals(lua.get());
-  ScenarioApi api(lua, params);
   lua_State* L = lua.get();
   lua.runFile(sweepFile, 0);  // defines sweep{} (and helpers) in this point's state
   lua_settop(L, 0);
-  api.load(spec.base);
+  session.load();
   const auto values = pointValues(spec, index);
   ordered_json rec;
   rec["index"] = index;
@@ -231,13 +231,7 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   }
   ScenarioConfig& cfg = api.config();
   if (spec.duration > 0) cfg.duration = spec.duration;
-  const RobotModel model = loadRobotModel(resolveModelPath(cfg.model, spec.base));
-  PhysicsOptions physics;
-  physics.step = cfg.step;
-  Simulation sim(model, &params, physics);
-  sim.initialize();
-  if (recordBaseline) sim.controller().decision().marks().clear();
-  api.attach(&sim);
+  Simulation& sim = session.start();
   if (recordBaseline) sim.controller().decision().marks().clear();  // the baseline crawls without marks
   std::string error;
   const long steps = std::lround(cfg.duration / cfg.step);
