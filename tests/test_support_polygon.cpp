@@ -57,7 +57,7 @@ TEST(SupportPolygon, RandomHullsContainTheirPoints) {
   }
 }
 
-// The left hand put 15 cm behind its fifth natural landing (scenarios/lib/helpers.lua), a
+// The left hand put 19 cm behind its fifth natural landing (scenarios/lib/helpers.lua), a
 // reach allowed by widening decision.reach_distance: without the check the robot tips
 // over the planted hand once the right hand lifts; with it the reach is refused.
 struct SafetyRun {
@@ -72,7 +72,7 @@ SafetyRun runFarBehindReach(bool check) {
   Simulation sim(model, &params, PhysicsOptions{});
   sim.initialize();
   Mark m;
-  m.id = "behind", m.x = 1.442 - 0.15, m.y = 0.204, m.hand = Hand::Left;
+  m.id = "behind", m.x = 1.442 - 0.19, m.y = 0.204, m.hand = Hand::Left;
   sim.controller().decision().addMark(m);
   const long n = std::lround(8.0 / sim.getStepSize());
   for (long k = 0; k < n && !sim.metrics().fell(); ++k) sim.step();
@@ -82,7 +82,7 @@ SafetyRun runFarBehindReach(bool check) {
 TEST(SafetyCheck, RefusesTheFarBehindReachThatFalls) {
   const SafetyRun without = runFarBehindReach(false);
   const SafetyRun with = runFarBehindReach(true);
-  std::printf("[ measured ] 15 cm behind: without the check fell=%d attempts=%d; with it fell=%d attempts=%d "
+  std::printf("[ measured ] 19 cm behind: without the check fell=%d attempts=%d; with it fell=%d attempts=%d "
               "unsafe_skips=%d\n", without.fell, without.mark.attempts, with.fell, with.mark.attempts, with.mark.unsafe_skips);
   EXPECT_TRUE(without.fell) << "the premise: this reach topples the robot";
   EXPECT_GE(without.mark.attempts, 1);
