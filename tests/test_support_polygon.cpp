@@ -91,5 +91,38 @@ TEST(SafetyCheck, RefusesTheFarBehindReachThatFalls) {
   EXPECT_FALSE(with.mark.reached);
 }
 
+// A refusal is per mark: the same swing still takes a safe mark the hand is further from
+// (the far-behind one is closer to the swinging hand, so it is judged first).
+TEST(SafetyCheck, RefusalLeavesOtherMarksOpen) {
+  static const RobotModel model = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
+  ControllerParams params;
+  params.decision.reach_distance = 0.3;
+  Simulation sim(model, &params, PhysicsOptions{});
+  sim.initialize();
+  Mark behind, natural;
+  behind.id = "behind", behind.x = 1.442 - 0.19, behind.y = 0.204, behind.hand = Hand::Left;
+  natural.id = "natural", natural.x = 1.442, natural.y = 0.214, natural.hand = Hand::Left;
+  sim.controller().decision().addMark(behind);
+  sim.controller().decision().addMark(natural);
+  std::vector<ReachEvent> events;
+  const long n = std::lround(6.0 / sim.getStepSize());
+  for (long k = 0; k < n; ++k) {
+    sim.step();
+    for (auto& e : sim.controller().decision().takeEvents()) events.push_back(e);
+  }
+  const auto& marks = sim.controller().decision().marks();
+  EXPECT_FALSE(sim.metrics().fell());
+  EXPECT_GE(marks[0].unsafe_skips, 1);
+  EXPECT_EQ(marks[0].attempts, 0);
+  EXPECT_TRUE(marks[1].reached);
+  // Refused, then the other mark started in the same swing.
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0].kind, ReachEvent::Kind::SkippedUnsafe);
+  EXPECT_EQ(events[0].mark, "behind");
+  EXPECT_EQ(events[1].kind, ReachEvent::Kind::ReachStart);
+  EXPECT_EQ(events[1].mark, "natural");
+  EXPECT_NEAR(events[1].t, events[0].t, 0.3);
+}
+
 }  // namespace
 }  // namespace crawlsim

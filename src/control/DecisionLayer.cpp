@@ -1,5 +1,6 @@
 #include "control/DecisionLayer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -46,7 +47,7 @@ void DecisionLayer::reset() {
   for (auto& arm : landing_bias_) arm.fill(Eigen::Vector2d::Zero());
   pending_valid_ = {};
   hand_down_ = {};
-  unsafe_this_swing_ = {};
+  for (auto& r : refused_this_swing_) r.clear();
   calibrated_steps_ = {};
   onset_cache_t_ = {-1, -1};
   events_.clear();
@@ -229,7 +230,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
     const bool stance = Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
     const bool swingStarted = was_stance_[hi] && !stance;
     was_stance_[hi] = stance;
-    if (stance) unsafe_this_swing_[hi] = false;  // judged again next swing
+    if (stance) refused_this_swing_[hi].clear();  // judged again next swing
     const bool touchdownNow = contact.touching && !hand_down_[hi];
     hand_down_[hi] = contact.touching;
 
@@ -269,12 +270,14 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         const Mark& m = marks_[i];
         if (!m.active || m.reached) continue;
         if (tasks_[1 - hi].mark == static_cast<int>(i)) continue;
+        const auto& refused = refused_this_swing_[hi];
+        if (std::find(refused.begin(), refused.end(), static_cast<int>(i)) != refused.end()) continue;
         if (chooseHand(ctx, m) != h) continue;
         if (!isReachable(ctx, m, h)) continue;
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = static_cast<int>(i);
       }
-      if (best < 0 || unsafe_this_swing_[hi]) continue;
+      if (best < 0) continue;
       std::string detail;
       if (p_->decision.safety_check > 0.5) {
         const ReachSupport support = calcReachSupport(ctx, marks_[best], h);
@@ -282,7 +285,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         std::snprintf(text, sizeof text, "support margin %.3f m", support.margin);
         detail = text;
         if (support.margin < p_->decision.safety_margin) {
-          unsafe_this_swing_[hi] = true;
+          refused_this_swing_[hi].push_back(best);  // the next closest mark may be safe
           std::snprintf(text, sizeof text, " < %.3f m", p_->decision.safety_margin);
           marks_[best].unsafe_skips++;
           emit(ReachEvent::Kind::SkippedUnsafe, ctx.t, marks_[best], h, 0, detail + text);

@@ -127,7 +127,7 @@ class DecisionLayer {
   std::array<std::array<bool, kBins>, 2> pending_valid_{};
   std::array<std::array<int, kBins>, 2> calibrated_steps_{};
   std::array<bool, 2> hand_down_{};
-  std::array<bool, 2> unsafe_this_swing_{};  // a reach was judged unsafe: none this swing
+  std::array<std::vector<int>, 2> refused_this_swing_{};  // marks the safety check refused
   static int progressBin(double progress);
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
   mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};
