@@ -5,7 +5,6 @@
 // with a LuaError (no other exception, no crash, no hang: small SandboxLimits bound it).
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -140,7 +139,6 @@ TEST(Fuzz, MalformedScriptsEndWithLuaErrorOnly) {
     crawlsim::SandboxLimits limits;
     limits.memory_bytes = 16u << 20;
     limits.instructions_per_call = 2'000'000;
-    const auto t0 = std::chrono::steady_clock::now();
     try {
       crawlsim::LuaSandbox sb(limits, 1);
       sb.setModuleDirectory((dir / "lib").string());
@@ -156,8 +154,8 @@ TEST(Fuzz, MalformedScriptsEndWithLuaErrorOnly) {
     } catch (...) {
       ADD_FAILURE() << "script " << i << " threw an unknown exception\n" << script;
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LT(wall, 5.0) << "script " << i << " took " << wall << " s\n" << script;
+    // No wall-clock check (issue 6: tests never time anything): a runaway script is stopped
+    // by the instruction budget (Sandbox tests), a real hang by ctest's timeout.
   }
   EXPECT_GT(errors, 100);  // malformed input mostly fails...
   EXPECT_GT(loaded, 0);    // ...but some of it is valid Lua
