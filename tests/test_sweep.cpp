@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -56,6 +57,42 @@ TEST(Sweep, JobsAndShardsGiveTheSameResults) {
   auto m = runCrawlsim("sweep-merge" + dirs + " --out " + merged.string());
   ASSERT_EQ(m.code, 0) << m.output;
   EXPECT_TRUE(whole == slurp(merged / "results.csv")) << "merged shards differ from the whole sweep";
+}
+
+// The outcome columns of a reached mark: recovery within the run, no refusal, no fall.
+TEST(Sweep, OutcomeColumnsOfAReachedMark) {
+  const fs::path d = fresh("recovery");
+  auto r = runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/recovery_sweep.lua --out " +
+                       d.string() + " --jobs 1 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::istringstream csv(slurp(d / "results.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  const auto names = split(header), cells = split(row);
+  ASSERT_EQ(names.size(), cells.size()) << header << "\n" << row;
+  auto cell = [&](const std::string& name) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return cells[i];
+    ADD_FAILURE() << "no column " << name << " in " << header;
+    return std::string();
+  };
+  EXPECT_EQ(cell("reached"), "1");
+  EXPECT_EQ(cell("fell"), "0");
+  EXPECT_EQ(cell("unsafe_skips"), "0");
+  const std::string rec = cell("recovery_time_s");
+  ASSERT_FALSE(rec.empty()) << "the gait never recovered within the run: " << row;
+  const double t = std::stod(rec);
+  EXPECT_GE(t, 0.0);
+  EXPECT_LE(t, 11.0 - 1.0);  // the 1 s window ends within the run
+  EXPECT_GT(std::stod(cell("recovery_ratio")), 0.8);
 }
 
 TEST(Sweep, ResumeSkipsFinishedPoints) {

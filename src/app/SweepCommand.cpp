@@ -276,6 +276,19 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   rec["speed_after_mps"] = num(speed(tEnd, tEnd + 5.0));
   rec["speed_after_plain_mps"] = num(plainSpeed(tEnd, tEnd + 5.0));
   rec["recovery_ratio"] = num(speed(tEnd, tEnd + 5.0) / plainSpeed(tEnd, tEnd + 5.0));
+  // Time to recover the gait: from the reach's end until the speed over one gait cycle
+  // (1 s window) is back to 95 % of the plain crawl's over the same window.
+  double recovery = NAN;
+  if (std::isfinite(tEnd) && !met.fell()) {
+    constexpr double kWindow = 1.0, kEvery = 0.05;
+    for (double t = tEnd; t + kWindow <= sim.getTime() + 1e-9; t += kEvery) {
+      if (speed(t, t + kWindow) >= 0.95 * plainSpeed(t, t + kWindow)) {
+        recovery = t - tEnd;
+        break;
+      }
+    }
+  }
+  rec["recovery_time_s"] = num(recovery);
   rec["distance_m"] = met.distance();
   rec["error"] = error.empty() ? ordered_json(nullptr) : ordered_json(error);
   return rec;
