@@ -77,7 +77,13 @@ RunResult runOnce(const RunOptions& o) {
   ScenarioConfig& cfg = session.config();
   if (o.step > 0) cfg.step = o.step;
   if (o.duration > 0) cfg.duration = o.duration;
-  Simulation& sim = session.start();
+  try {
+    session.start();
+  } catch (const ModelError& e) {
+    r.error = std::string("model: ") + e.what();
+    return r;
+  }
+  Simulation& sim = session.sim();
   ScenarioApi& api = session.api();
   fs::create_directories(o.out);
   TrajectoryLog log;
