@@ -51,14 +51,21 @@ viz_dir="$(dirname -- "$viz_exe")"
 
 if ! apt-get source --print-uris simbody >/dev/null 2>&1; then
   echo "build_simbody.sh: adding a deb-src entry for bookworm main"
-  "${sudo[@]}" tee /etc/apt/sources.list.d/crawlsim-debian-src.sources >/dev/null <<'EOF'
+  src_list=/etc/apt/sources.list.d/crawlsim-debian-src.sources
+  "${sudo[@]}" tee "$src_list" >/dev/null <<'EOF'
 Types: deb-src
 URIs: http://deb.debian.org/debian
 Suites: bookworm
 Components: main
 Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
 EOF
-  "${sudo[@]}" apt-get update
+  # A mirror without sources would make every later `apt-get update` fail: take it back.
+  if ! "${sudo[@]}" apt-get update || ! apt-get source --print-uris simbody >/dev/null 2>&1; then
+    "${sudo[@]}" rm -f -- "$src_list"
+    "${sudo[@]}" apt-get update >/dev/null 2>&1 || true
+    echo "build_simbody.sh: Debian's simbody source package is not reachable" >&2
+    exit 1
+  fi
 fi
 # dpkg-dev unpacks the source package; Simbody's own build needs only cmake, a compiler
 # and LAPACK/BLAS, which libsimbody-dev already pulled in.
