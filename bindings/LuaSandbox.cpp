@@ -243,11 +243,13 @@ void LuaSandbox::protectedCall(int nargs, int nresults, const std::string& conte
 }
 
 void LuaSandbox::protectedCall(int nargs, int nresults, const char* what, double t) {
-  if (auto msg = callWithHandler(nargs, nresults)) {
-    char at[64];
-    std::snprintf(at, sizeof at, "at t=%.3f s", t);
-    throw LuaError((*what ? std::string(what) + " " + at : std::string(at)) + ": " + *msg);
-  }
+  if (auto msg = callWithHandler(nargs, nresults)) throw LuaError(formatTimeContext(what, t) + ": " + *msg);
+}
+
+std::string formatTimeContext(const std::string& what, double t) {
+  char at[64];
+  std::snprintf(at, sizeof at, "at t=%.3f s", t);
+  return what.empty() ? std::string(at) : what + " " + at;
 }
 
 int LuaSandbox::runString(const std::string& code, const std::string& chunkname, int nresults) {

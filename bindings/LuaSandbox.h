@@ -14,6 +14,9 @@ struct lua_Debug;
 namespace crawlsim {
 
 // A Lua failure already formatted for the user ("file:line: message" + traceback).
+// "WHAT at t=T s" ("at t=T s" when `what` is empty): where a callback's error happened.
+std::string formatTimeContext(const std::string& what, double t);
+
 class LuaError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -632,14 +632,6 @@ void ScenarioApi::runDue() {
 
 namespace {
 
-std::string timeContext(const std::string& what, double t) {
-  std::ostringstream ctx;
-  ctx.setf(std::ios::fixed);
-  ctx.precision(3);
-  ctx << what << " at t=" << t << " s";
-  return ctx.str();
-}
-
 void pushMarkTable(lua_State* L, const Mark& m) {
   lua_createtable(L, 0, 5);
   lua_pushstring(L, m.id.c_str()), lua_setfield(L, -2, "id");
@@ -659,7 +651,7 @@ std::optional<bool> popBoolResult(lua_State* L, double t, const char* rule) {
   } else if (!lua_isnil(L, -1)) {
     const std::string type = luaL_typename(L, -1);
     lua_pop(L, 1);
-    throw LuaError(timeContext(std::string("rules.") + rule, t) + ": rules." + rule + " must return a boolean (or nil for the default rule), got " + type);
+    throw LuaError(formatTimeContext(std::string("rules.") + rule, t) + ": rules." + rule + " must return a boolean (or nil for the default rule), got " + type);
   }
   lua_pop(L, 1);
   return out;
@@ -737,7 +729,7 @@ void ScenarioApi::installRules() {
     lua_pop(L, 1);
     if (v == "left") return Hand::Left;
     if (v == "right") return Hand::Right;
-    throw LuaError(timeContext("rules.choose_hand", ctx.t) + ": rules.choose_hand must return \"left\", \"right\" or nil (the default rule), got " +
+    throw LuaError(formatTimeContext("rules.choose_hand", ctx.t) + ": rules.choose_hand must return \"left\", \"right\" or nil (the default rule), got " +
                    (s ? "\"" + v + "\"" : type));
   };
   d.isReachable = [this, defReachable](const Ctx& ctx, const Mark& m, Hand h) {

@@ -32,11 +32,6 @@ void onSigint(int) {
   if (g_sandbox) g_sandbox->requestInterrupt();
 }
 
-std::string scenarioDir(const std::string& file) {
-  fs::path p(file);
-  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
-}
-
 class ProgressLine {
  public:
   explicit ProgressLine(bool on) : on_(on && isatty(STDERR_FILENO)) {}
@@ -61,6 +56,11 @@ class ProgressLine {
 };
 
 }  // namespace
+
+std::string scenarioDir(const std::string& file) {
+  fs::path p(file);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
 
 std::string resolveModelPath(const std::string& model, const std::string& scenario_file) {
   const bool isPath = model.find('/') != std::string::npos || (model.size() > 4 && model.substr(model.size() - 4) == ".lua");

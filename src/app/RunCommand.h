@@ -19,6 +19,9 @@ struct RunRequest {
 
 int runScenario(const RunRequest& request);
 
+// Folder of a scenario file ("." for a bare file name): its lib/ and ../models are found from it.
+std::string scenarioDir(const std::string& file);
+
 // Model file for a scenario's `model` field: a path, or a name in models/.
 std::string resolveModelPath(const std::string& model, const std::string& scenario_file);
 

@@ -11,10 +11,7 @@ namespace crawlsim {
 
 ScenarioSession::ScenarioSession(const std::string& file, std::uint64_t seed)
     : file_(file), lua_({}, seed), api_(lua_, params_) {
-  if (!file_.empty()) {
-    const fs::path p(file_);
-    lua_.setModuleDirectory(((p.has_parent_path() ? p.parent_path() : fs::path(".")) / "lib").string());
-  }
+  if (!file_.empty()) lua_.setModuleDirectory((fs::path(scenarioDir(file_)) / "lib").string());
 }
 
 void ScenarioSession::load() {

@@ -32,12 +32,9 @@ class ScenarioSession {
   // cannot be initialised), the simulation at t = 0, the API attached to it.
   Simulation& start();
 
-  const std::string& file() const { return file_; }
   LuaSandbox& lua() { return lua_; }
   ScenarioApi& api() { return api_; }
   ScenarioConfig& config() { return api_.config(); }
-  ControllerParams& params() { return params_; }
-  const RobotModel& model() const { return model_; }
   Simulation& sim() { return *sim_; }  // after start()
 
  private:
@@ -45,7 +42,7 @@ class ScenarioSession {
   ControllerParams params_;
   LuaSandbox lua_;
   ScenarioApi api_;
-  RobotModel model_;
+  RobotModel model_;  // the simulation keeps a reference to it
   std::unique_ptr<Simulation> sim_;
 };
 
