@@ -60,44 +60,88 @@ if(CRAWLSIM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Everything but main(), so that tests link the same code.
-add_library(crawlsim_core STATIC
-  bindings/LuaSandbox.cpp
-  bindings/TableReader.cpp
-  bindings/ScenarioApi.cpp
-  src/model/ModelLoader.cpp
+# The layers, one target each, dependencies one way (bottom first). Each folder is one
+# target; tools/check_layers.py (test `layers`) fails on an include against this order.
+#   model      plain types: limbs, joints, contact sites, sensors, the robot's numbers
+#   control    the controller (CPG, primitives, IK, decision layer): Eigen only
+#   params     the registry of live tunables over the controller's parameters
+#   physics    the Simbody crawler; Simbody and its precompiled header stay private
+#   sim        one run: physics + controller + metrics, the step Runner, logs, summary
+#   viz        the 3D view (Simbody's visualizer of the physics system)
+#   scripting  bindings/: the Lua sandbox, the scenario API, Lua model files
+#   app        the commands
+function(crawlsim_layer name)
+  target_compile_options(${name} PRIVATE ${CRAWLSIM_WARNINGS})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+endfunction()
+
+add_library(crawlsim_model STATIC src/model/RobotModel.cpp)
+crawlsim_layer(crawlsim_model)
+target_link_libraries(crawlsim_model PUBLIC Eigen3::Eigen)
+
+add_library(crawlsim_control STATIC
   src/control/Cpg.cpp
   src/control/ArmKinematics.cpp
   src/control/SupportPolygon.cpp
   src/control/DecisionLayer.cpp
-  src/control/Controller.cpp
-  src/params/ParamRegistry.cpp
-  src/physics/CrawlerSystem.cpp
+  src/control/Controller.cpp)
+crawlsim_layer(crawlsim_control)
+target_link_libraries(crawlsim_control PUBLIC crawlsim_model Eigen3::Eigen)
+
+add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp)
+crawlsim_layer(crawlsim_params)
+target_link_libraries(crawlsim_params PUBLIC crawlsim_control)
+
+add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp)
+crawlsim_layer(crawlsim_physics)
+# Simbody through its imported targets (headers as -isystem: no warnings), private: no
+# header above this layer sees Simbody.
+target_link_libraries(crawlsim_physics PUBLIC crawlsim_model PRIVATE SimTKsimbody SimTKmath SimTKcommon)
+target_precompile_headers(crawlsim_physics PRIVATE <Simbody.h>)
+
+add_library(crawlsim_sim STATIC
   src/sim/GaitMetrics.cpp
   src/sim/Simulation.cpp
   src/sim/TrajectoryLog.cpp
   src/sim/EventLog.cpp
   src/sim/RunSummary.cpp
+  src/sim/Runner.cpp)
+crawlsim_layer(crawlsim_sim)
+target_link_libraries(crawlsim_sim PUBLIC crawlsim_physics crawlsim_control crawlsim_params
+                      PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(crawlsim_sim PRIVATE CRAWLSIM_VERSION="${PROJECT_VERSION}"
+                           CRAWLSIM_SIMBODY_BUILD="${CRAWLSIM_SIMBODY_BUILD}")
+
+add_library(crawlsim_viz STATIC src/viz/CrawlerView.cpp)
+crawlsim_layer(crawlsim_viz)
+target_link_libraries(crawlsim_viz PUBLIC crawlsim_sim PRIVATE SimTKsimbody SimTKmath SimTKcommon)
+
+add_library(crawlsim_scripting STATIC
+  bindings/LuaSandbox.cpp
+  bindings/TableReader.cpp
+  bindings/ScenarioApi.cpp
+  bindings/ModelLoader.cpp)
+crawlsim_layer(crawlsim_scripting)
+target_include_directories(crawlsim_scripting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
+target_link_libraries(crawlsim_scripting PUBLIC crawlsim_sim PkgConfig::LUA PRIVATE fmt::fmt)
+
+# The commands: everything but main(), so that tests link the same code.
+add_library(crawlsim_core STATIC
   src/app/ScenarioSession.cpp
   src/app/RunCommand.cpp
   src/app/FigureData.cpp
   src/app/ReplCommand.cpp
   src/app/SnapshotCommand.cpp
-  src/viz/CrawlerView.cpp
   src/app/SweepCommand.cpp
 )
-target_include_directories(crawlsim_core PUBLIC src bindings)
-target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})
+crawlsim_layer(crawlsim_core)
 target_compile_definitions(crawlsim_core PUBLIC
   CRAWLSIM_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
   CRAWLSIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CRAWLSIM_VERSION="${PROJECT_VERSION}"
   CRAWLSIM_SIMBODY_BUILD="${CRAWLSIM_SIMBODY_BUILD}")
-# Simbody through its imported targets: its headers come in as -isystem (no warnings).
-target_link_libraries(crawlsim_core PUBLIC
-  SimTKsimbody SimTKmath SimTKcommon
-  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA PkgConfig::LIBEDIT)
-target_precompile_headers(crawlsim_core PRIVATE <Simbody.h>)
+target_link_libraries(crawlsim_core PUBLIC crawlsim_scripting crawlsim_viz
+  fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LIBEDIT)
 
 # An installed crawlsim still finds a Release Simbody outside the system paths.
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)

@@ -32,7 +32,8 @@
 #include "ScenarioApi.h"
 #include "app/RunCommand.h"
 #include "app/ScenarioSession.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
+#include "sim/Runner.h"
 #include "sim/Simulation.h"
 #include "sim/EventLog.h"
 #include "sim/TrajectoryLog.h"
@@ -64,73 +65,42 @@ struct RunOptions {
   double duration = 0;  // 0 = the scenario's
 };
 
-// The loop of src/app/RunCommand.cpp runScenario(), with wall-clock probes around each part.
+// A run as `crawlsim run` makes it: the session's Runner with the scenario, events.csv and
+// trajectory.csv as observers, timing each observer (the real loop, not a copy of it).
 RunResult runOnce(const RunOptions& o) {
   RunResult r;
   ScenarioSession session(o.scenario);
-  try {
-    session.load();
-  } catch (const LuaError& e) {
-    r.error = e.what();
-    return r;
-  }
-  ScenarioConfig& cfg = session.config();
-  if (o.step > 0) cfg.step = o.step;
-  if (o.duration > 0) cfg.duration = o.duration;
-  try {
-    session.start();
-  } catch (const ModelError& e) {
-    r.error = std::string("model: ") + e.what();
-    return r;
-  }
+  OpenOptions open;
+  if (o.step > 0) open.step = o.step;
+  if (o.duration > 0) open.duration = o.duration;
+  if (session.open(open, r.error) != kExitOk) return r;
+  const ScenarioConfig& cfg = session.config();
   Simulation& sim = session.sim();
-  ScenarioApi& api = session.api();
+  Runner& runner = session.runner();
   fs::create_directories(o.out);
-  TrajectoryLog log;
   EventLog events;
   events.open((o.out / "events.csv").string());
-  auto writeEvents = [&](bool dispatch) {
-    const auto evs = sim.controller().decision().takeEvents();
-    events.append(evs);
-    if (dispatch) api.onStep(evs);
-  };
+  TrajectoryLog log;
   log.open((o.out / "trajectory.csv").string());
+  log.setEverySteps(std::lround(cfg.log_dt / cfg.step));
+  runner.addObserver(&events, /*first=*/true);  // observer 0: events.csv; 1: the scenario
+  runner.addObserver(&log);                     // 2: trajectory.csv
+  runner.setTiming(true);
 
-  const long logEvery = std::max(1L, std::lround(cfg.log_dt / cfg.step));
-  const long totalSteps = std::lround(cfg.duration / cfg.step);
-  double scripting = 0, logging = 0;
   const auto wall0 = Clock::now();
-  try {
-    api.runDue();
-    log.append(sim);
-    for (long n = 1; n <= totalSteps; ++n) {
-      sim.step();
-      const auto t1 = Clock::now();
-      writeEvents(true);
-      api.runDue();
-      const auto t2 = Clock::now();
-      scripting += seconds(t2 - t1);
-      if (n % logEvery == 0) {
-        log.append(sim);
-        logging += seconds(Clock::now() - t2);
-      }
-    }
-    r.ok = true;
-  } catch (const std::exception& e) {
-    r.error = e.what();
-  }
+  const RunOutcome outcome = session.runToEnd();
   r.wall_s = seconds(Clock::now() - wall0);
-  log.close();
-  writeEvents(false);
-  events.close();
+  r.ok = outcome.exit_code == kExitOk;
+  if (outcome.error) r.error = *outcome.error;
+  const auto& split = runner.getObserverSeconds();
 
   r.sim_s = sim.getTime();
   r.steps = sim.timing().steps;
   r.step = cfg.step;
   r.dynamics_s = sim.timing().dynamics_s;
   r.controller_s = sim.timing().controller_s;
-  r.scripting_s = scripting;
-  r.logging_s = logging;
+  r.scripting_s = split[0] + split[1];  // event records and the scenario's handlers and timers
+  r.logging_s = split[2];
   r.distance = sim.metrics().distance();
   r.fell = sim.metrics().fell();
   r.q = sim.getSensors().q;

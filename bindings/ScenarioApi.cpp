@@ -389,7 +389,7 @@ int l_readonly(lua_State* L) {
 }  // namespace
 
 ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), params_(params) {
-  rule_refs_.fill(LUA_NOREF);
+  run_.rule_refs.fill(LUA_NOREF);
   installGlobals();
 }
 
@@ -460,7 +460,7 @@ void ScenarioApi::installGlobals() {
 std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {
   std::vector<Expectation> out;
   using K = ExpectSpec::Kind;
-  for (const auto& e : expects_) {
+  for (const auto& e : run_.expects) {
     Expectation r{e.text, false, ""};
     if (!sim_) {
       r.detail = "the run did not start";
@@ -596,38 +596,37 @@ void ScenarioApi::addTimer(double first, double period, int ref) {
   t.first = t.next = first;
   t.period = period;
   t.ref = ref;
-  t.seq = seq_++;
-  timers_.push_back(t);
-  next_due_ = std::min(next_due_, first);
+  t.seq = run_.seq++;
+  run_.timers.push_back(t);
+  run_.next_due = std::min(run_.next_due, first);
 }
 
 void ScenarioApi::runDue() {
   const double now = currentTime() + 1e-9;
-  if (now < next_due_) return;
+  if (now < run_.next_due) return;
   lua_State* L = lua_.get();
   for (;;) {
     // Earliest due timer, ties by creation order: deterministic.
     int best = -1;
-    for (std::size_t i = 0; i < timers_.size(); ++i) {
-      if (timers_[i].next > now) continue;
-      if (best < 0 || timers_[i].next < timers_[best].next ||
-          (timers_[i].next == timers_[best].next && timers_[i].seq < timers_[best].seq))
+    for (std::size_t i = 0; i < run_.timers.size(); ++i) {
+      if (run_.timers[i].next > now) continue;
+      if (best < 0 || run_.timers[i].next < run_.timers[best].next ||
+          (run_.timers[i].next == run_.timers[best].next && run_.timers[i].seq < run_.timers[best].seq))
         best = static_cast<int>(i);
     }
     if (best < 0) break;
-    Timer t = timers_[best];
+    Timer t = run_.timers[best];
     if (t.period > 0) {
-      timers_[best].count++;
-      timers_[best].next = t.first + static_cast<double>(timers_[best].count) * t.period;
+      run_.timers[best].count++;
+      run_.timers[best].next = t.first + static_cast<double>(run_.timers[best].count) * t.period;
     } else {
-      timers_.erase(timers_.begin() + best);
+      run_.timers.erase(run_.timers.begin() + best);
     }
-    lua_rawgeti(L, LUA_REGISTRYINDEX, t.ref);
-    if (t.period == 0) luaL_unref(L, LUA_REGISTRYINDEX, t.ref);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, t.ref);  // kept: a restored state may fire it again
     lua_.protectedCall(0, 0, "", currentTime());
   }
-  next_due_ = 1e300;
-  for (const auto& t : timers_) next_due_ = std::min(next_due_, t.next);
+  run_.next_due = 1e300;
+  for (const auto& t : run_.timers) run_.next_due = std::min(run_.next_due, t.next);
 }
 
 namespace {
@@ -671,14 +670,13 @@ const std::array<const char*, ScenarioApi::kNumRules>& ScenarioApi::ruleNames() 
 }
 
 void ScenarioApi::setRule(int rule, int ref) {
-  if (rule_refs_[rule] != LUA_NOREF) luaL_unref(lua_.get(), LUA_REGISTRYINDEX, rule_refs_[rule]);
-  rule_refs_[rule] = ref;
+  run_.rule_refs[rule] = ref;  // the old function stays referenced: a restored state may use it
   if (sim_ && rule == kRelease) sim_->controller().decision().release_before_reached = ref != LUA_NOREF;
 }
 
 std::optional<double> ScenarioApi::releasedAt(const std::string& mark) const {
-  auto it = released_s_.find(mark);
-  if (it == released_s_.end()) return std::nullopt;
+  auto it = run_.released_s.find(mark);
+  if (it == run_.released_s.end()) return std::nullopt;
   return it->second;
 }
 
@@ -696,13 +694,13 @@ void ScenarioApi::callRule(int nargs, const char* what, double t) {
 void ScenarioApi::installRules() {
   using Ctx = DecisionLayer::Context;
   DecisionLayer& d = sim_->controller().decision();
-  d.release_before_reached = rule_refs_[kRelease] != LUA_NOREF;
+  d.release_before_reached = run_.rule_refs[kRelease] != LUA_NOREF;
   auto defCan = d.canStartReach;
   auto defChoose = d.chooseHand;
   auto defReachable = d.isReachable;
   auto defRelease = d.shouldRelease;
   d.canStartReach = [this, defCan, &d](const Ctx& ctx, Hand h) {
-    const int ref = rule_refs_[kCanStartReach];
+    const int ref = run_.rule_refs[kCanStartReach];
     if (ref == LUA_NOREF) return defCan(ctx, h);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
@@ -713,7 +711,7 @@ void ScenarioApi::installRules() {
     return r ? *r : defCan(ctx, h);
   };
   d.chooseHand = [this, defChoose](const Ctx& ctx, const Mark& m) {
-    const int ref = rule_refs_[kChooseHand];
+    const int ref = run_.rule_refs[kChooseHand];
     if (ref == LUA_NOREF) return defChoose(ctx, m);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
@@ -733,7 +731,7 @@ void ScenarioApi::installRules() {
                    (s ? "\"" + v + "\"" : type));
   };
   d.isReachable = [this, defReachable](const Ctx& ctx, const Mark& m, Hand h) {
-    const int ref = rule_refs_[kIsReachable];
+    const int ref = run_.rule_refs[kIsReachable];
     if (ref == LUA_NOREF) return defReachable(ctx, m, h);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
@@ -744,7 +742,7 @@ void ScenarioApi::installRules() {
     return r ? *r : defReachable(ctx, m, h);
   };
   d.shouldRelease = [this, defRelease](const Ctx& ctx, const Mark& m, Hand h, const DecisionLayer::HandTask& task) {
-    const int ref = rule_refs_[kRelease];
+    const int ref = run_.rule_refs[kRelease];
     if (ref == LUA_NOREF) return defRelease(ctx, m, h, task);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
@@ -759,8 +757,8 @@ void ScenarioApi::installRules() {
 }
 
 void ScenarioApi::callHandlers(const std::string& event, const std::function<int(lua_State*)>& push) {
-  auto it = handlers_.find(event);
-  if (it == handlers_.end()) return;
+  auto it = run_.handlers.find(event);
+  if (it == run_.handlers.end()) return;
   const std::vector<int> refs = it->second;  // a handler may add handlers
   lua_State* L = lua_.get();
   const std::string what = "on(\"" + event + "\")";
@@ -771,10 +769,17 @@ void ScenarioApi::callHandlers(const std::string& event, const std::function<int
   }
 }
 
-void ScenarioApi::onStep(const std::vector<ReachEvent>& evs) {
+void ScenarioApi::onStart(const Simulation&) { runDue(); }
+
+void ScenarioApi::onStep(const Simulation&, const std::vector<ReachEvent>& evs) {
+  dispatchEvents(evs);
+  runDue();
+}
+
+void ScenarioApi::dispatchEvents(const std::vector<ReachEvent>& evs) {
   for (const auto& e : evs) {
-    events_.push_back(e);
-    if (e.kind == ReachEvent::Kind::Released) released_s_[e.mark] = e.t;
+    run_.events.push_back(e);
+    if (e.kind == ReachEvent::Kind::Released) run_.released_s[e.mark] = e.t;
   }
   if (!sim_) return;
   for (const auto& e : evs) {
@@ -788,18 +793,18 @@ void ScenarioApi::onStep(const std::vector<ReachEvent>& evs) {
   const CpgState& cs = sim_->controller().getCpgState();
   for (int i = 0; i < kNumLimbs; ++i) {
     const bool stance = Cpg::inStance(cs[i]);
-    const bool changed = stance_known_ && stance != was_stance_[i];
-    was_stance_[i] = stance;
+    const bool changed = run_.stance_known && stance != run_.was_stance[i];
+    run_.was_stance[i] = stance;
     if (!changed) continue;
     callHandlers(stance ? "stance" : "swing", [i](lua_State* L) {
       lua_pushstring(L, std::string(kLimbNames[i]).c_str());
       return 1;
     });
   }
-  stance_known_ = true;
+  run_.stance_known = true;
   const auto& met = sim_->metrics();
-  if (!fall_fired_ && met.fell()) {
-    fall_fired_ = true;
+  if (!run_.fall_fired && met.fell()) {
+    run_.fall_fired = true;
     callHandlers("fall", [&met](lua_State* L) {
       lua_pushnumber(L, met.fallTime().value_or(0.0));
       lua_pushstring(L, met.fallReason().c_str());

@@ -14,6 +14,7 @@
 #include "LuaSandbox.h"
 #include "control/Mark.h"
 #include "control/Parameters.h"
+#include "sim/RunObserver.h"
 #include "sim/RunSummary.h"
 
 namespace crawlsim {
@@ -30,7 +31,7 @@ struct ScenarioConfig {
   double step = 0.002;      // s, physics step (accuracy: bench/RESULTS.md)
 };
 
-class ScenarioApi {
+class ScenarioApi : public RunObserver {
  public:
   ScenarioApi(LuaSandbox& lua, ControllerParams& params);
   ~ScenarioApi();
@@ -44,28 +45,30 @@ class ScenarioApi {
   void attach(Simulation* sim);
   // Runs every at()/every() callback due at the simulation's current time.
   void runDue();
-  bool hasTimers() const { return !timers_.empty(); }
+  bool hasTimers() const { return !run_.timers.empty(); }
   // A --seed given on the command line wins over scenario{seed=}.
   void setSeedOverride(std::uint64_t seed) { seed_override_ = seed; }
   std::optional<std::uint64_t> seedOverride() const { return seed_override_; }
-  // After each simulation step: the decision layer's events of that step (RunCommand
-  // drains takeEvents() and hands them here as well as to events.csv). Records them for
-  // sim.events(), then fires the on() callbacks: reach events, stance/swing per limb
-  // (sign change of the CPG's y), fall (once). Throws LuaError.
-  void onStep(const std::vector<ReachEvent>& events);
+  // The scenario as an observer of the run (the Runner calls these): at start the timers
+  // due at t = 0; after each step the step's events (dispatchEvents), then the timers due.
+  void onStart(const Simulation& sim) override;
+  void onStep(const Simulation& sim, const std::vector<ReachEvent>& events) override;
+  // Records the events for sim.events(), then fires the on() callbacks: reach events,
+  // stance/swing per limb (sign change of the CPG's y), fall (once). Throws LuaError.
+  void dispatchEvents(const std::vector<ReachEvent>& events);
   // Every event recorded so far (sim.events()).
-  const std::vector<ReachEvent>& events() const { return events_; }
+  const std::vector<ReachEvent>& events() const { return run_.events; }
 
   // Event names accepted by on().
   static const std::vector<std::string>& eventNames();
-  void addHandler(const std::string& event, int ref) { handlers_[event].push_back(ref); }
-  bool hasHandlers() const { return !handlers_.empty(); }
+  void addHandler(const std::string& event, int ref) { run_.handlers[event].push_back(ref); }
+  bool hasHandlers() const { return !run_.handlers.empty(); }
 
   // Decision rules replaced from Lua (rules.choose_hand = fn); LUA_NOREF = the default.
   enum Rule { kCanStartReach = 0, kChooseHand, kIsReachable, kRelease, kNumRules };
   static const std::array<const char*, kNumRules>& ruleNames();
   void setRule(int rule, int ref);  // ref LUA_NOREF restores the default
-  int ruleRef(int rule) const { return rule_refs_[rule]; }
+  int ruleRef(int rule) const { return run_.rule_refs[rule]; }
   bool inRule() const { return in_rule_; }
   // Calls the Lua function below nargs arguments as decision rule `what` (flags in_rule_).
   void callRule(int nargs, const char* what, double t);
@@ -83,7 +86,7 @@ class ScenarioApi {
     int ref = 0;
     std::string text;
   };
-  void addExpectation(ExpectSpec e) { expects_.push_back(std::move(e)); }
+  void addExpectation(ExpectSpec e) { run_.expects.push_back(std::move(e)); }
 
   // Hooks for the C functions (public so that the static callbacks reach them).
   struct Timer {
@@ -94,6 +97,27 @@ class ScenarioApi {
     long seq = 0;
   };
   void addTimer(double first, double period, int ref);
+
+  // Everything the scripting layer changes during a run, as data: saved with the
+  // simulation's state and put back by a reset or a branch. Lua functions are held by
+  // registry references that are never released while the session lives, so a restored
+  // state's timers, handlers and rules still call the same functions. (Lua variables of
+  // the script itself are the script's own and are not rewound.)
+  struct RunState {
+    std::vector<Timer> timers;
+    std::vector<ExpectSpec> expects;
+    std::vector<ReachEvent> events;
+    std::map<std::string, double> released_s;
+    std::map<std::string, std::vector<int>> handlers;
+    std::array<int, kNumRules> rule_refs{};
+    std::array<bool, kNumLimbs> was_stance{};
+    bool stance_known = false;
+    bool fall_fired = false;
+    double next_due = 1e300;
+    long seq = 0;
+  };
+  const RunState& getRunState() const { return run_; }
+  void setRunState(const RunState& state) { run_ = state; }
   void addMark(const Mark& m);
   bool removeMark(const std::string& id);
   Simulation* simulation() { return sim_; }
@@ -112,21 +136,11 @@ class ScenarioApi {
   ControllerParams& params_;
   ScenarioConfig config_;
   std::vector<Mark> pending_marks_;
-  std::vector<Timer> timers_;
-  std::vector<ExpectSpec> expects_;
   std::optional<std::uint64_t> seed_override_;
-  double next_due_ = 1e300;
-  long seq_ = 0;
   Simulation* sim_ = nullptr;
   bool loading_ = false;
   bool in_rule_ = false;  // a decision rule runs: the marks must not change under it
-  std::vector<ReachEvent> events_;
-  std::map<std::string, double> released_s_;
-  std::map<std::string, std::vector<int>> handlers_;
-  std::array<int, kNumRules> rule_refs_{};
-  std::array<bool, kNumLimbs> was_stance_{};
-  bool stance_known_ = false;
-  bool fall_fired_ = false;
+  RunState run_;
 };
 
 }  // namespace crawlsim

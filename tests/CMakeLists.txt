@@ -1,6 +1,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The controller's own tests link the control layer alone: no Simbody, no Lua
+# (test `control_links_alone` checks the binary; a Simbody or Lua include would not compile).
+set(CRAWLSIM_CONTROL_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cpg.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete.cpp)
+add_executable(crawlsim_control_tests ${CRAWLSIM_CONTROL_TESTS})
+target_link_libraries(crawlsim_control_tests PRIVATE crawlsim_control GTest::gtest GTest::gtest_main)
+target_compile_options(crawlsim_control_tests PRIVATE ${CRAWLSIM_WARNINGS})
+gtest_discover_tests(crawlsim_control_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600)
+add_test(NAME control_links_alone
+         COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:crawlsim_control_tests>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_links_alone.cmake)
+# Folders include each other only downwards (the layer order of CMakeLists.txt).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_layers.py
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
 file(GLOB CRAWLSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(REMOVE_ITEM CRAWLSIM_TEST_SOURCES ${CRAWLSIM_CONTROL_TESTS})
 add_executable(crawlsim_tests ${CRAWLSIM_TEST_SOURCES})
 target_link_libraries(crawlsim_tests PRIVATE crawlsim_core GTest::gtest GTest::gtest_main)
 target_compile_options(crawlsim_tests PRIVATE ${CRAWLSIM_WARNINGS})

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "control/ArmKinematics.h"
-#include "control/Limb.h"
-#include "model/ModelLoader.h"
+#include "model/Limb.h"
+#include "ModelLoader.h"
 #include "physics/CrawlerSystem.h"
 
 using namespace crawlsim;

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {

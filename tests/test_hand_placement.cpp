@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {

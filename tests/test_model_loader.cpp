@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 
 using namespace crawlsim;
 namespace fs = std::filesystem;

@@ -8,11 +8,8 @@
 #include <array>
 #include <cstdio>
 
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "physics/CrawlerSystem.h"
-// For the system's centre of mass: CrawlerSystem::impl() exposes the Simbody objects
-// to tests (CrawlerSystem.h), so no extra accessor is needed in src/.
-#include "physics/CrawlerSystemImpl.h"
 
 namespace crawlsim {
 namespace {
@@ -22,13 +19,12 @@ constexpr double kG = 9.81;  // the UniformGravity of CrawlerSystem.cpp
 RobotModel defaultModel() { return loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua"); }
 
 struct Com {
-  SimTK::Vec3 p, v;
+  Eigen::Vector3d p, v;
 };
 Com calcCom(CrawlerSystem& sys) {
-  auto& I = sys.impl();
-  const SimTK::State& s = I.integrator->getState();
-  I.system.realize(s, SimTK::Stage::Velocity);
-  return {I.matter.calcSystemMassCenterLocationInGround(s), I.matter.calcSystemMassCenterVelocityInGround(s)};
+  RobotSensors s;
+  sys.readSensors(s);
+  return {s.com_position, s.com_velocity};
 }
 
 // 1. Free fall. Servo torques and joint stops are internal, so the centre of mass moves
@@ -259,14 +255,13 @@ EnergyRun runEnergy(bool servoSprings, double h, double afterImpact) {
   opt.stop_dissipation = 0;
   CrawlerSystem sys(model, opt);
   sys.initialize();
-  auto& I = sys.impl();
   EnergyRun r;
   r.e0 = r.eBeforeImpact = sys.calcEnergy();
   RobotSensors s;
   auto record = [&] {
     const double e = sys.calcEnergy();
     r.maxDev = std::max(r.maxDev, std::abs(e - r.e0));
-    r.maxKe = std::max(r.maxKe, I.system.calcKineticEnergy(I.integrator->getState()));
+    r.maxKe = std::max(r.maxKe, sys.calcKineticEnergy());
     return e;
   };
   while (sys.getTime() < 1.0 && r.tImpact < 0) {  // fall until the first contact

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 
 TEST(Model, LoadsDefault) {
   auto m = crawlsim::loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");

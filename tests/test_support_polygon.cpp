@@ -6,7 +6,7 @@
 #include <random>
 
 #include "control/SupportPolygon.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {

@@ -21,7 +21,7 @@
 #include "ScenarioApi.h"
 #include "TableReader.h"
 #include "app/RunCommand.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
 #include "viz/CrawlerView.h"
@@ -33,8 +33,10 @@ namespace {
 
 // Everything the REPL's Lua functions reach, through one upvalue.
 struct ReplSession {
+  ScenarioSession* scenario = nullptr;
   ScenarioApi* api = nullptr;
   Simulation* sim = nullptr;
+  Runner* runner = nullptr;
   double step_limit = 3600;  // s per sim.step call
   bool paused = false;       // real-time pacing (terminal mode only)
   double speed = 1.0;        // simulated seconds per wall second
@@ -49,13 +51,8 @@ int l_step(lua_State* L) {
   const double seconds = luaL_optnumber(L, 1, s.sim->getStepSize());
   if (!(seconds >= 0) || seconds > s.step_limit)
     return luaL_error(L, "sim.step(seconds): seconds must be in [0, %f], got %f", s.step_limit, seconds);
-  const long n = std::lround(seconds / s.sim->getStepSize());
   try {
-    for (long k = 0; k < n; ++k) {
-      s.sim->step();
-      s.sim->controller().decision().takeEvents();
-      s.api->runDue();
-    }
+    s.runner->runFor(seconds);
   } catch (const SimulationDiverged& e) {
     return luaL_error(L, "%s", e.what());
   }
@@ -83,10 +80,10 @@ int l_speed(lua_State* L) {
   return 1;
 }
 
-// sim.reset(): back to t = 0 with the current parameters.
+// sim.reset(): back to the state right after the scenario opened (parameters, marks,
+// timers, handlers, t = 0); the prompt's own Lua variables stay.
 int l_reset(lua_State* L) {
-  auto& s = session(L);
-  s.sim->initialize();
+  session(L).scenario->reset();
   return 0;
 }
 
@@ -284,9 +281,7 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
     owed = std::min(owed + wall * s.speed, 0.1);  // never fall behind by more than 0.1 s
     try {
       while (owed >= s.sim->getStepSize()) {
-        s.sim->step();
-        s.sim->controller().decision().takeEvents();
-        s.api->runDue();
+        s.runner->step();
         owed -= s.sim->getStepSize();
       }
     } catch (const std::exception& e) {
@@ -308,26 +303,22 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
 
 int runRepl(const ReplRequest& req) {
   ScenarioSession session(req.scenario);
-  const std::string& scenarioFile = req.scenario;
+  std::string error;
+  if (session.open(OpenOptions{}, error) != kExitOk) {
+    std::cerr << "crawlsim: " << error << "\n";
+    return kExitBadInput;
+  }
+  Simulation& sim = session.sim();
+  LuaSandbox& lua = session.lua();
+  ReplSession s{&session, &session.api(), &sim, &session.runner(), 3600};
+  lua_State* L = lua.get();
+  installReplFunctions(L, &s);
   try {
-    session.load();
+    session.runner().start();  // at(0) timers
   } catch (const LuaError& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
-  if (scenarioFile.empty()) session.config().name = "repl";
-  try {
-    session.start();
-  } catch (const ModelError& e) {
-    std::cerr << "crawlsim: model: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  Simulation& sim = session.sim();
-  ScenarioApi& api = session.api();
-  LuaSandbox& lua = session.lua();
-  ReplSession s{&api, &sim, 3600};
-  lua_State* L = lua.get();
-  installReplFunctions(L, &s);
 
   const bool tty = isatty(STDIN_FILENO);
   std::unique_ptr<CrawlerView> view;

@@ -12,7 +12,7 @@
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/RunSummary.h"
 #include "sim/Simulation.h"
 #include "sim/EventLog.h"
@@ -24,33 +24,44 @@ namespace fs = std::filesystem;
 namespace crawlsim {
 namespace {
 
-volatile std::sig_atomic_t g_interrupted = 0;
+// SIGINT: the runner stops at the end of its step; a script that is running stops too.
+Runner* g_runner = nullptr;
 LuaSandbox* g_sandbox = nullptr;
 
 void onSigint(int) {
-  g_interrupted = 1;
+  if (g_runner) g_runner->requestStop();
   if (g_sandbox) g_sandbox->requestInterrupt();
 }
 
-class ProgressLine {
+// The progress line on stderr (a terminal only), as an observer: every 256 steps it looks
+// at the wall clock, at most 4 updates a second.
+class ProgressLine : public RunObserver {
  public:
-  explicit ProgressLine(bool on) : on_(on && isatty(STDERR_FILENO)) {}
-  void update(const Simulation& sim, double duration, double wall) {
-    if (!on_ || wall < next_) return;
+  ProgressLine(bool on, double duration)
+      : on_(on && isatty(STDERR_FILENO)), duration_(duration), wall0_(std::chrono::steady_clock::now()) {}
+  void onStep(const Simulation& sim, const std::vector<ReachEvent>&) override {
+    if (on_ && (sim.getStepCount() & 255) == 0)
+      update(sim, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count());
+  }
+  void onFinish(const Simulation&, const std::vector<ReachEvent>&) override {
+    if (shown_) std::fprintf(stderr, "\r%80s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  void update(const Simulation& sim, double wall) {
+    if (wall < next_) return;
     next_ = wall + 0.25;
     int reached = 0, total = 0;
     for (const auto& m : sim.controller().decision().marks()) total++, reached += m.reached ? 1 : 0;
-    std::fprintf(stderr, "\r  t = %6.2f / %.2f s   RTF %6.1f   marks %d/%d reached   ", sim.getTime(), duration,
+    std::fprintf(stderr, "\r  t = %6.2f / %.2f s   RTF %6.1f   marks %d/%d reached   ", sim.getTime(), duration_,
                  wall > 0 ? sim.getTime() / wall : 0.0, reached, total);
     std::fflush(stderr);
     shown_ = true;
   }
-  void finish() {
-    if (shown_) std::fprintf(stderr, "\r%80s\r", "");
-  }
-
- private:
   bool on_;
+  double duration_;
+  std::chrono::steady_clock::time_point wall0_;
   bool shown_ = false;
   double next_ = 0.25;
 };
@@ -78,27 +89,27 @@ std::string resolveModelPath(const std::string& model, const std::string& scenar
   return (fs::path(CRAWLSIM_MODEL_DIR) / file).string();
 }
 
+// --viz: frames at ~30 Hz of simulated time (Sampling mode drops what the viewer can't show).
+class ViewObserver : public RunObserver {
+ public:
+  explicit ViewObserver(Simulation& sim) : view_(sim) {}
+  void onStep(const Simulation& sim, const std::vector<ReachEvent>&) override { view_.reportAt(sim.getTime()); }
+
+ private:
+  CrawlerView view_;
+};
+
 int runScenario(const RunRequest& req) {
   ScenarioSession session(req.scenario, req.seed.value_or(1));
-  if (req.seed) session.api().setSeedOverride(*req.seed);
-  // 1. Configuration phase: the script's top level.
-  try {
-    session.load();
-  } catch (const LuaError& e) {
-    std::cerr << "crawlsim: " << e.what() << "\n";
+  OpenOptions open;
+  open.duration = req.duration;
+  open.seed = req.seed;
+  std::string error;
+  if (session.open(open, error) != kExitOk) {
+    std::cerr << "crawlsim: " << error << "\n";
     return kExitBadInput;
   }
-  ScenarioConfig& cfg = session.config();
-  if (req.duration) cfg.duration = *req.duration;
-  if (req.seed) cfg.seed = *req.seed;
-
-  // 2. The model and the simulation at t = 0.
-  try {
-    session.start();
-  } catch (const ModelError& e) {
-    std::cerr << "crawlsim: model: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  const ScenarioConfig& cfg = session.config();
   const fs::path out = req.out_dir ? fs::path(*req.out_dir) : fs::path("out") / cfg.name;
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -107,71 +118,44 @@ int runScenario(const RunRequest& req) {
     return kExitBadInput;
   }
 
-  // 3. Simulation phase.
+  // The run: the scenario (first), events.csv, trajectory.csv, the view, the progress line.
   Simulation& sim = session.sim();
   ScenarioApi& api = session.api();
-  LuaSandbox& lua = session.lua();
-  TrajectoryLog log;
-  RunSummaryInfo info;
-  info.scenario = cfg.name;
-  info.seed = cfg.seed;
-  // --viz: frames at ~30 Hz of simulated time, Sampling mode drops what the viewer can't show.
-  std::unique_ptr<CrawlerView> view;
-  if (req.viz) view = std::make_unique<CrawlerView>(sim);
+  Runner& runner = session.runner();
   EventLog events;
   events.open((out / "events.csv").string());
-  // The decision layer's events go to events.csv and, during the run, to the scenario
-  // (sim.events(), on() callbacks, stance/swing/fall detection).
-  auto writeEvents = [&](bool dispatch) {
-    const auto evs = sim.controller().decision().takeEvents();
-    events.append(evs);
-    if (dispatch) api.onStep(evs);
-  };
+  TrajectoryLog log;
   try {
     log.open((out / "trajectory.csv").string());
   } catch (const std::exception& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
-
-  g_sandbox = &lua;
-  g_interrupted = 0;
-  auto previous = std::signal(SIGINT, onSigint);
-  ProgressLine progress(!req.quiet);
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
-  int code = kExitOk;
-  const long logEvery = std::max(1L, std::lround(cfg.log_dt / cfg.step));
-  const long totalSteps = std::lround(cfg.duration / cfg.step);
-  try {
-    api.runDue();  // at(0, ...)
-    log.append(sim);
-    for (long n = 1; n <= totalSteps && !g_interrupted; ++n) {
-      sim.step();
-      writeEvents(true);
-      api.runDue();
-      if (n % logEvery == 0) log.append(sim);
-      if (view) view->reportAt(sim.getTime());
-      if ((n & 255) == 0) progress.update(sim, cfg.duration, wall());
-    }
-    if (g_interrupted) {
-      info.error = fmt::format("interrupted at t={:.3f} s", sim.getTime());
-      code = kExitInterrupted;
-    }
-  } catch (const LuaError& e) {
-    info.error = e.what();
-    code = kExitBadInput;
-  } catch (const SimulationDiverged& e) {
-    info.error = e.what();
-    code = kExitSimFailed;
+  log.setEverySteps(std::lround(cfg.log_dt / cfg.step));
+  runner.addObserver(&events, /*first=*/true);  // an event is on disk before its handler runs
+  runner.addObserver(&log);
+  std::unique_ptr<ViewObserver> view;
+  if (req.viz) {
+    view = std::make_unique<ViewObserver>(sim);
+    runner.addObserver(view.get());
   }
-  info.wall_time_s = wall();
+  ProgressLine progress(!req.quiet, cfg.duration);
+  runner.addObserver(&progress);
+
+  g_runner = &runner;
+  g_sandbox = &session.lua();
+  auto previous = std::signal(SIGINT, onSigint);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const RunOutcome outcome = session.runToEnd();
+  RunSummaryInfo info;
+  info.scenario = cfg.name;
+  info.seed = cfg.seed;
+  info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  info.error = outcome.error;
+  int code = outcome.exit_code;
   std::signal(SIGINT, previous);
+  g_runner = nullptr;
   g_sandbox = nullptr;
-  progress.finish();
-  log.close();
-  writeEvents(false);
-  events.close();
 
   // 3. Outputs.
   info.expectations = api.evaluateExpectations(code == kExitOk);

@@ -4,9 +4,9 @@
 #include <optional>
 #include <string>
 
-namespace crawlsim {
+#include "app/ExitCode.h"
 
-enum ExitCode : int { kExitOk = 0, kExitExpectation = 1, kExitBadInput = 2, kExitSimFailed = 3, kExitInterrupted = 130 };
+namespace crawlsim {
 
 struct RunRequest {
   std::string scenario;

@@ -1,9 +1,10 @@
 #include "app/ScenarioSession.h"
 
 #include <filesystem>
+#include <fmt/format.h>
 
+#include "ModelLoader.h"
 #include "app/RunCommand.h"
-#include "model/ModelLoader.h"
 
 namespace fs = std::filesystem;
 
@@ -20,7 +21,7 @@ void ScenarioSession::load() {
   api_.load(file_);
 }
 
-Simulation& ScenarioSession::start() {
+void ScenarioSession::start() {
   // Without a scenario file, model names resolve as if from scenarios/.
   model_ = loadRobotModel(resolveModelPath(config().model, file_.empty() ? "scenarios/repl.lua" : file_));
   PhysicsOptions physics;
@@ -34,7 +35,62 @@ Simulation& ScenarioSession::start() {
     throw ModelError(e.what());
   }
   api_.attach(sim_.get());
-  return *sim_;
+  runner_ = std::make_unique<Runner>(*sim_);
+  runner_->addObserver(&api_);
+  start_ = saveState();
+}
+
+int ScenarioSession::open(const OpenOptions& o, std::string& error) {
+  if (o.seed) api_.setSeedOverride(*o.seed);
+  try {
+    load();
+    if (file_.empty()) config().name = o.name_without_file;
+    if (o.duration) config().duration = *o.duration;
+    if (o.step) config().step = *o.step;
+    if (o.seed) config().seed = *o.seed;
+    if (o.before_start) o.before_start(*this);
+  } catch (const LuaError& e) {
+    error = e.what();
+    return kExitBadInput;
+  }
+  try {
+    start();
+  } catch (const ModelError& e) {
+    error = std::string("model: ") + e.what();
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+RunOutcome ScenarioSession::runToEnd() {
+  RunOutcome out;
+  try {
+    runner_->start();
+    if (!runner_->runUntil(config().duration)) {
+      out.exit_code = kExitInterrupted;
+      out.error = fmt::format("interrupted at t={:.3f} s", sim_->getTime());
+    }
+  } catch (const LuaError& e) {
+    out.exit_code = kExitBadInput;
+    out.error = e.what();
+  } catch (const SimulationDiverged& e) {
+    out.exit_code = kExitSimFailed;
+    out.error = e.what();
+  }
+  runner_->finish();
+  return out;
+}
+
+SessionSnapshot ScenarioSession::saveState() const { return SessionSnapshot{sim_->saveState(), api_.getRunState()}; }
+
+void ScenarioSession::restoreState(const SessionSnapshot& snapshot) {
+  sim_->restoreState(snapshot.sim);
+  api_.setRunState(snapshot.script);
+}
+
+void ScenarioSession::reset() {
+  restoreState(*start_);
+  runner_->start();
 }
 
 }  // namespace crawlsim

@@ -1,20 +1,45 @@
 #pragma once
-// One scenario opened the way every command needs it: the Lua sandbox with the scenario's
-// lib/ folder for require, the scenario API over the live parameters, the script's top
-// level run, then the model it names and the simulation at t = 0 with the API attached.
-// `crawlsim run`, `repl`, `snapshot`, `sweep` and the benchmark all open scenarios here;
-// each maps the two failure kinds to its own exit code and message.
+// One scenario opened the way every command needs it, in one place: the Lua sandbox with
+// the scenario's lib/ folder for require, the scenario API over the live parameters, the
+// script's top level, the command's overrides, then the model it names, the simulation at
+// t = 0 and its Runner with the scenario as first observer. `crawlsim run`, `repl`,
+// `snapshot`, `sweep` and the benchmark all open scenarios and run them here.
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
+#include "app/ExitCode.h"
 #include "control/Parameters.h"
 #include "model/RobotModel.h"
+#include "sim/Runner.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {
+
+struct OpenOptions {
+  std::optional<double> duration, step;
+  std::optional<std::uint64_t> seed;      // --seed: wins over scenario{seed=}
+  std::string name_without_file = "repl";  // the name when no scenario file is given
+  // Runs between the script's top level and the start (a sweep point's axes and setup).
+  // May throw LuaError.
+  std::function<void(class ScenarioSession&)> before_start;
+};
+
+// A run's whole state: the simulation's and the scripting layer's.
+struct SessionSnapshot {
+  SimulationSnapshot sim;
+  ScenarioApi::RunState script;
+};
+
+// How a run ended: the exit code and, unless it ran to the end, why.
+struct RunOutcome {
+  int exit_code = kExitOk;
+  std::optional<std::string> error;
+};
 
 class ScenarioSession {
  public:
@@ -24,26 +49,40 @@ class ScenarioSession {
   ScenarioSession(const ScenarioSession&) = delete;
   ScenarioSession& operator=(const ScenarioSession&) = delete;
 
-  // Phase 1, the script's top level (scenario{}, mark{}, at(), ...). Throws LuaError
-  // (also for a missing file). Between load() and start() the caller may override
-  // config() fields and run more Lua (a sweep point's axes and setup).
-  void load();
-  // Phase 2: the model config().model names (throws ModelError, also when the posture
-  // cannot be initialised), the simulation at t = 0, the API attached to it.
-  Simulation& start();
+  // Loads, configures and starts. kExitOk, or kExitBadInput with the message in `error`
+  // ("file:line: ..." for the script, "model: ..." for the model).
+  int open(const OpenOptions& options, std::string& error);
+
+  // Runs from now to the scenario's duration through the runner (start() first, finish()
+  // last, whatever happens): a Lua error ends it with 2, a divergence with 3, a stop
+  // request (SIGINT) with 130.
+  RunOutcome runToEnd();
+
+  // The state of the run now / put back; reset() = back to the state right after open()
+  // and the runner started again (at(0) timers, logs' first rows).
+  SessionSnapshot saveState() const;
+  void restoreState(const SessionSnapshot& snapshot);
+  void reset();
 
   LuaSandbox& lua() { return lua_; }
   ScenarioApi& api() { return api_; }
   ScenarioConfig& config() { return api_.config(); }
-  Simulation& sim() { return *sim_; }  // after start()
+  Simulation& sim() { return *sim_; }  // after open()
+  Runner& runner() { return *runner_; }  // after open()
+  const std::string& file() const { return file_; }
 
  private:
+  void load();   // throws LuaError
+  void start();  // throws ModelError
+
   std::string file_;
   ControllerParams params_;
   LuaSandbox lua_;
   ScenarioApi api_;
   RobotModel model_;  // the simulation keeps a reference to it
   std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<Runner> runner_;
+  std::optional<SessionSnapshot> start_;
 };
 
 }  // namespace crawlsim

@@ -19,7 +19,7 @@
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
 #include "app/RunCommand.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/Simulation.h"
 #include "viz/CrawlerView.h"
 
@@ -151,16 +151,9 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
 
   // The scenario, as `crawlsim run` loads it (outputs aside).
   ScenarioSession session(req.scenario);
-  try {
-    session.load();
-  } catch (const LuaError& e) {
-    std::cerr << "crawlsim: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  try {
-    session.start();
-  } catch (const ModelError& e) {
-    std::cerr << "crawlsim: model: " << e.what() << "\n";
+  std::string error;
+  if (session.open(OpenOptions{}, error) != kExitOk) {
+    std::cerr << "crawlsim: " << error << "\n";
     return kExitBadInput;
   }
   std::error_code ec;
@@ -170,7 +163,7 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
     return kExitBadInput;
   }
   Simulation& sim = session.sim();
-  ScenarioApi& api = session.api();
+  Runner& runner = session.runner();
 
   CrawlerViewOptions vo;
   vo.title = fmt::format("crawlsim snapshot {}", getpid());
@@ -184,14 +177,10 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
   std::string previous;
   int code = kExitOk;
   try {
-    api.runDue();
+    runner.start();
     view.drawNow();
     for (double t : times) {
-      while (sim.getTime() + 0.5 * sim.getStepSize() < t) {
-        sim.step();
-        api.onStep(sim.controller().decision().takeEvents());
-        api.runDue();
-      }
+      runner.runUntil(t);
       view.drawNow();
       // Wait until the viewer shows the new frame: two equal grabs in a row that differ
       // from the previous snapshot (the sim time is drawn, so every frame differs).

@@ -23,7 +23,7 @@
 #include "ScenarioApi.h"
 #include "TableReader.h"
 #include "app/RunCommand.h"
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 #include "sim/Simulation.h"
 
 namespace fs = std::filesystem;
@@ -182,16 +182,17 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
                       Baseline* recordBaseline) {
   ScenarioSession session(spec.base);
   LuaSandbox& lua = session.lua();
-  ScenarioApi& api = session.api();
   installSweepGlobals(lua.get());
   lua_State* L = lua.get();
   lua.runFile(sweepFile, 0);  // defines sweep{} (and helpers) in this point's state
   lua_settop(L, 0);
-  session.load();
   const auto values = pointValues(spec, index);
   ordered_json rec;
   rec["index"] = index;
-  if (recordBaseline == nullptr) {
+  OpenOptions open;
+  if (spec.duration > 0) open.duration = spec.duration;
+  open.before_start = [&](ScenarioSession&) {
+    if (recordBaseline) return;
     // The point's table, the baseline's natural landings, then live parameters and setup.
     lua_newtable(L);
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
@@ -228,23 +229,13 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
     } else {
       lua_pop(L, 1);
     }
-  }
-  ScenarioConfig& cfg = api.config();
-  if (spec.duration > 0) cfg.duration = spec.duration;
-  Simulation& sim = session.start();
-  if (recordBaseline) sim.controller().decision().marks().clear();  // the baseline crawls without marks
+  };
   std::string error;
-  const long steps = std::lround(cfg.duration / cfg.step);
-  try {
-    api.runDue();
-    for (long n = 1; n <= steps; ++n) {
-      sim.step();
-      api.onStep(sim.controller().decision().takeEvents());
-      api.runDue();
-    }
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
+  if (session.open(open, error) != kExitOk) throw std::runtime_error(error);
+  Simulation& sim = session.sim();
+  if (recordBaseline) sim.controller().decision().marks().clear();  // the baseline crawls without marks
+  const RunOutcome outcome = session.runToEnd();
+  if (outcome.error) error = *outcome.error;
   const auto& met = sim.metrics();
   if (recordBaseline) {
     recordBaseline->touchdowns = met.touchdowns();

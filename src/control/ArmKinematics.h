@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <string>
 
-#include "control/Limb.h"
+#include "model/Limb.h"
 #include "model/RobotModel.h"
 
 namespace crawlsim {

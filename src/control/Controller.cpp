@@ -5,7 +5,7 @@
 namespace crawlsim {
 
 Controller::Controller(const RobotModel& model, ControllerParams* params)
-    : model_(model), params_(params), cpg_(&params->cpg), decision_(model, params) {
+    : model_(&model), params_(params), cpg_(&params->cpg), decision_(model, params) {
   reset(Cpg::trotStart(params->cpg));
 }
 
@@ -22,7 +22,7 @@ double Controller::calcRhythmicTarget(int n) const {
   const Limb limb = limbAt(n / kJointsPerLimb);
   const auto j = static_cast<LimbJoint>(n % kJointsPerLimb);
   const auto& osc = cpg_state_[index(limb)];
-  const double posture = model_.joints[n].posture;
+  const double posture = model_->joints[n].posture;
   const auto& g = params_->gait;
   if (j == LimbJoint::Flex) {
     // Stance (y > 0, x rising) moves the limb backward: flexion decreases.

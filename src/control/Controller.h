@@ -8,7 +8,7 @@
 #include "control/DiscretePrimitive.h"
 #include "control/Parameters.h"
 #include "model/RobotModel.h"
-#include "physics/RobotSensors.h"
+#include "model/RobotSensors.h"
 
 namespace crawlsim {
 
@@ -41,7 +41,7 @@ class Controller {
  private:
   void calcCommand(double h);
 
-  const RobotModel& model_;
+  const RobotModel* model_;  // a pointer, not a reference: the controller is copy-assignable (run snapshots)
   ControllerParams* params_;
   Cpg cpg_;
   CpgState cpg_state_{};

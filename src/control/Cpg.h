@@ -2,7 +2,7 @@
 // The rhythmic primitive: four coupled oscillators, exactly eqs. 1-4 of the paper.
 #include <array>
 
-#include "control/Limb.h"
+#include "model/Limb.h"
 #include "control/Parameters.h"
 
 namespace crawlsim {

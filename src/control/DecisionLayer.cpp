@@ -12,7 +12,7 @@ constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (h
 }  // namespace
 
 DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* params)
-    : model_(model), p_(params) {
+    : model_(&model), p_(params) {
   arms_[0] = calcArmGeometry(model, Hand::Left);
   arms_[1] = calcArmGeometry(model, Hand::Right);
 
@@ -87,7 +87,7 @@ void DecisionLayer::emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, do
 Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted) const {
   const auto& s = *ctx.sensors;
   if (!predicted) {  // hand on the ground now (holding through stance)
-    const Eigen::Vector3d world(m.x, m.y, model_.contact.hand_radius - p_->decision.press_depth);
+    const Eigen::Vector3d world(m.x, m.y, model_->contact.hand_radius - p_->decision.press_depth);
     return s.torso_rotation.transpose() * (world - s.torso_position);
   }
   // Aim at the mark's horizontal position at the height the rhythmic movement alone
@@ -96,7 +96,7 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
   // consistent with it, so the hand meets the ground when it naturally would.
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
-  const double z = p_->decision.aim_at_ground > 0.5 ? model_.contact.hand_radius - p_->decision.press_depth : land.z();
+  const double z = p_->decision.aim_at_ground > 0.5 ? model_->contact.hand_radius - p_->decision.press_depth : land.z();
   const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), z);
   return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
 }
@@ -168,16 +168,16 @@ double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand 
   const Limb limb = armOf(h);
   const auto& onset = stanceOnset(ctx, h);
   const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
-  return model_.joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x;
+  return model_->joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x;
 }
 
 Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h) const {
   const Limb limb = armOf(h);
   const auto& s = *ctx.sensors;
   const auto& onset = stanceOnset(ctx, h);
-  ArmAngles q{model_.joint(limb, LimbJoint::Flex).posture -
+  ArmAngles q{model_->joint(limb, LimbJoint::Flex).posture -
                   p_->gait.arm_scale * (onset.found ? onset.x : -ctx.cpg->params().mu),
-              model_.joint(limb, LimbJoint::Abd).posture, model_.joint(limb, LimbJoint::Distal).posture};
+              model_->joint(limb, LimbJoint::Abd).posture, model_->joint(limb, LimbJoint::Distal).posture};
   return s.torso_rotation * calcArmForwardKinematics(arm(h), q) + predictTorsoPosition(ctx, h);
 }
 
@@ -204,12 +204,12 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
   // Flexion: the discrete part only adds what the rhythmic part lacks at stance onset
   // (paper section IV, Fig. 6). When holding through stance, what it lacks now.
   const double flexRhythmic = holding
-      ? model_.joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * (*ctx.cpg_state)[index(limb)].x
+      ? model_->joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * (*ctx.cpg_state)[index(limb)].x
       : predictRhythmicFlexAtStanceOnset(ctx, h);
   task.goal.active = true;
   task.goal.flex = ik.angles.flex - flexRhythmic;
-  task.goal.abd = ik.angles.abd - model_.joint(limb, LimbJoint::Abd).posture;
-  task.goal.elbow = ik.angles.elbow - model_.joint(limb, LimbJoint::Distal).posture;
+  task.goal.abd = ik.angles.abd - model_->joint(limb, LimbJoint::Abd).posture;
+  task.goal.elbow = ik.angles.elbow - model_->joint(limb, LimbJoint::Distal).posture;
 }
 
 void DecisionLayer::release(const Context& ctx, Hand h, const char* why) {

@@ -12,7 +12,7 @@
 #include "control/Mark.h"
 #include "control/Parameters.h"
 #include "control/SupportPolygon.h"
-#include "physics/RobotSensors.h"
+#include "model/RobotSensors.h"
 
 namespace crawlsim {
 
@@ -112,7 +112,7 @@ class DecisionLayer {
   void release(const Context& ctx, Hand h, const char* why);
   void emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, double err = 0, std::string detail = {});
 
-  const RobotModel& model_;
+  const RobotModel* model_;  // a pointer, not a reference: the controller is copy-assignable (run snapshots)
   const ControllerParams* p_;
   std::array<ArmGeometry, 2> arms_;
   std::array<HandTask, 2> tasks_;

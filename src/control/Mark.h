@@ -3,7 +3,7 @@
 #include <optional>
 #include <string>
 
-#include "control/Limb.h"
+#include "model/Limb.h"
 
 namespace crawlsim {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "control/Limb.h"
+#include "model/Limb.h"
 
 namespace crawlsim {
 

@@ -245,7 +245,9 @@ CrawlerSystem::CrawlerSystem(const RobotModel& model, const PhysicsOptions& opti
     : impl_(std::make_unique<Impl>(model, options)) {}
 CrawlerSystem::~CrawlerSystem() = default;
 
-void CrawlerSystem::initialize() {
+void CrawlerSystem::initialize() { initialize(impl_->initial_command); }
+
+void CrawlerSystem::initialize(const JointCommand& first_command) {
   Impl& I = *impl_;
   State s = I.system.getDefaultState();
   for (int n = 0; n < kNumJoints; ++n)
@@ -275,7 +277,9 @@ void CrawlerSystem::initialize() {
     minZ = std::min(minZ, I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius);
   I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
   s.setTime(0);
-  I.command = I.initial_command;
+  // Before the integrator realizes its first state: the forces of the first step are those
+  // of this command (set after, the first step would still use the cached ones).
+  I.command = first_command;
   I.stretch.fill(Vec3(0));
   I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
   I.integrator->setAllowInterpolation(false);
@@ -298,6 +302,32 @@ void CrawlerSystem::step() {
 }
 
 double CrawlerSystem::getTime() const { return impl_->integrator->getTime(); }
+long CrawlerSystem::getStepCount() const { return impl_->steps; }
+
+PhysicsSnapshot CrawlerSystem::saveState() const {
+  const Impl& I = *impl_;
+  auto d = std::make_shared<PhysicsSnapshot::Data>();
+  d->state = I.integrator->getState();
+  d->command = I.command;
+  d->stretch = I.stretch;
+  d->steps = I.steps;
+  return PhysicsSnapshot(std::move(d));
+}
+
+void CrawlerSystem::restoreState(const PhysicsSnapshot& snapshot) {
+  if (snapshot.empty()) throw std::invalid_argument("CrawlerSystem::restoreState: empty snapshot");
+  Impl& I = *impl_;
+  const PhysicsSnapshot::Data& d = snapshot.getData();
+  I.stretch = d.stretch;
+  I.steps = d.steps;
+  // The integrator computes the first step's accelerations when it is initialized, with
+  // the command held then. A fresh start holds the posture at that moment (the
+  // controller's first command comes after); a restore to step 0 does the same, so a
+  // reset replays a fresh run bit for bit. Later, each step evaluates its forces anew.
+  I.command = d.steps == 0 ? I.initial_command : d.command;
+  I.integrator->initialize(d.state);
+  I.command = d.command;
+}
 
 void CrawlerSystem::readSensors(RobotSensors& out) const {
   const Impl& I = *impl_;
@@ -342,6 +372,12 @@ double CrawlerSystem::calcEnergy() const {
   const State& s = impl_->integrator->getState();
   impl_->system.realize(s, Stage::Dynamics);
   return impl_->system.calcEnergy(s);
+}
+
+double CrawlerSystem::calcKineticEnergy() const {
+  const State& s = impl_->integrator->getState();
+  impl_->system.realize(s, Stage::Velocity);
+  return impl_->system.calcKineticEnergy(s);
 }
 
 int CrawlerSystem::getNumMobilities() const { return impl_->integrator->getState().getNU(); }

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "model/RobotModel.h"
-#include "physics/RobotSensors.h"
+#include "model/RobotSensors.h"
 
 namespace crawlsim {
 
@@ -20,6 +20,21 @@ struct PhysicsOptions {
   double start_clearance = 0.002; // m between the lowest contact sphere and the ground at t=0
 };
 
+// Everything the physics carries from one step to the next: the Simbody State, the held
+// servo command, the friction springs' stretch and the step count. Opaque (Simbody stays
+// behind the pimpl) and immutable, so copies are cheap.
+class PhysicsSnapshot {
+ public:
+  struct Data;
+  PhysicsSnapshot() = default;
+  explicit PhysicsSnapshot(std::shared_ptr<const Data> data) : data_(std::move(data)) {}
+  bool empty() const { return data_ == nullptr; }
+  const Data& getData() const { return *data_; }
+
+ private:
+  std::shared_ptr<const Data> data_;
+};
+
 class CrawlerSystem {
  public:
   CrawlerSystem(const RobotModel& model, const PhysicsOptions& options);
@@ -29,7 +44,9 @@ class CrawlerSystem {
 
   // Puts the robot in its crawl posture, torso pitched so that hands and knees are level,
   // `start_clearance` above the ground, at rest, at t = 0.
+  // `first_command` is the servo set point of the first step (default: the posture).
   void initialize();
+  void initialize(const JointCommand& first_command);
 
   // The servo set points used from now on (held over the next steps).
   void setCommand(const JointCommand& command);
@@ -38,6 +55,13 @@ class CrawlerSystem {
   void step();
 
   double getTime() const;
+  // Steps since initialize() (time = steps x step, no drift).
+  long getStepCount() const;
+
+  // The run's physical state now / put back: stepping on from a restored snapshot gives
+  // the same numbers as stepping on from where it was taken.
+  PhysicsSnapshot saveState() const;
+  void restoreState(const PhysicsSnapshot& snapshot);
   // Reads the current state (realized to Velocity) into `out`.
   void readSensors(RobotSensors& out) const;
   // The posture angles the robot started from.
@@ -45,6 +69,7 @@ class CrawlerSystem {
 
   // Total mechanical energy (kinetic + gravity + contact springs), for tests.
   double calcEnergy() const;
+  double calcKineticEnergy() const;
   int getNumMobilities() const;
 
   const RobotModel& getModel() const;

@@ -56,4 +56,11 @@ struct CrawlerSystem::Impl {
   int jointCoordinate(int n) const;
 };
 
+struct PhysicsSnapshot::Data {
+  SimTK::State state;
+  JointCommand command;
+  std::array<SimTK::Vec3, kNumContactSites> stretch{};
+  long steps = 0;
+};
+
 }  // namespace crawlsim

@@ -6,10 +6,13 @@
 #include <vector>
 
 #include "control/Mark.h"
+#include "sim/RunObserver.h"
 
 namespace crawlsim {
 
-class EventLog {
+// As an observer: each step's events as they come, the undelivered ones and the close at
+// the end of the run.
+class EventLog : public RunObserver {
  public:
   EventLog() = default;
   ~EventLog() { close(); }
@@ -20,6 +23,12 @@ class EventLog {
   void open(const std::string& path);
   void append(const std::vector<ReachEvent>& events);
   void close();
+
+  void onStep(const Simulation&, const std::vector<ReachEvent>& events) override { append(events); }
+  void onFinish(const Simulation&, const std::vector<ReachEvent>& undelivered) override {
+    append(undelivered);
+    close();
+  }
 
  private:
   std::FILE* file_ = nullptr;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/Limb.h"
+#include "model/Limb.h"
 
 namespace crawlsim {
 namespace {

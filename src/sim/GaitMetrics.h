@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "physics/RobotSensors.h"
+#include "model/RobotSensors.h"
 
 namespace crawlsim {
 

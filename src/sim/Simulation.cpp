@@ -11,13 +11,26 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 }  // namespace
 
 Simulation::Simulation(const RobotModel& model, ControllerParams* params, const PhysicsOptions& physics)
-    : model_(model), physics_(model, physics), controller_(model, params) {}
+    : model_(model), params_(params), physics_(model, physics), controller_(model, params) {}
+
+SimulationSnapshot Simulation::saveState() const {
+  return SimulationSnapshot{physics_.saveState(), controller_, *params_, sensors_, metrics_};
+}
+
+void Simulation::restoreState(const SimulationSnapshot& snap) {
+  physics_.restoreState(snap.physics);
+  controller_ = snap.controller;
+  *params_ = snap.params;
+  sensors_ = snap.sensors;
+  metrics_ = snap.metrics;
+}
 
 void Simulation::initialize() {
   physics_.initialize();
   controller_.reset(Cpg::trotStart(controller_.params().cpg, controller_.params().gait.start_amplitude));
   physics_.setCommand(controller_.getCommand());
   physics_.readSensors(sensors_);
+  start_height_ = sensors_.torso_position.z();
   metrics_ = GaitMetrics{};
   metrics_.start(sensors_);
   timing_ = {};
@@ -45,6 +58,20 @@ void Simulation::step() {
   timing_.steps++;
 }
 
+// What "diverged" means: the state is no longer a robot on the ground. Never how far it
+// crawled (a long course is fine).
+namespace {
+// Standing height of the robot (torso + thigh + shank): a torso that far above its start,
+// or that far below the ground, has left the contact model's world.
+double bodyHeight(const RobotModel& m) {
+  return m.torso.shoulder_height + m.torso.hip_depth + m.thigh.length + m.shank.length;
+}
+// A crawl moves the torso at ~0.3 m/s; 20 m/s only comes from an integrator blow-up.
+constexpr double kMaxTorsoSpeed = 20;  // m/s
+// Servo-limited joints swing at a few rad/s; 200 rad/s is a stiff force gone unstable.
+constexpr double kMaxJointRate = 200;  // rad/s
+}  // namespace
+
 void Simulation::checkSanity() const {
   const auto& s = sensors_;
   auto fail = [&](const std::string& what) {
@@ -56,13 +83,14 @@ void Simulation::checkSanity() const {
   for (int n = 0; n < kNumJoints; ++n)
     if (!std::isfinite(s.q[n]) || !std::isfinite(s.qdot[n]))
       fail(std::string(kJointNames[n]) + " angle or rate is NaN");
-  if (s.torso_position.z() > 2.0 || s.torso_position.z() < -0.5 || std::abs(s.torso_position.x()) > 100 ||
-      std::abs(s.torso_position.y()) > 100)
-    fail("torso flew off (position " + std::to_string(s.torso_position.x()) + ", " +
-         std::to_string(s.torso_position.y()) + ", " + std::to_string(s.torso_position.z()) + " m)");
-  if (s.torso_velocity.norm() > 20) fail("torso speed " + std::to_string(s.torso_velocity.norm()) + " m/s");
+  const double height = bodyHeight(model_);
+  if (s.torso_position.z() > start_height_ + height || s.torso_position.z() < -height)
+    fail("torso left the ground by more than a body height (" + std::to_string(height) + " m): position " +
+         std::to_string(s.torso_position.x()) + ", " + std::to_string(s.torso_position.y()) + ", " +
+         std::to_string(s.torso_position.z()) + " m");
+  if (s.torso_velocity.norm() > kMaxTorsoSpeed) fail("torso speed " + std::to_string(s.torso_velocity.norm()) + " m/s");
   for (int n = 0; n < kNumJoints; ++n)
-    if (std::abs(s.qdot[n]) > 200) fail(std::string(kJointNames[n]) + " rate " + std::to_string(s.qdot[n]) + " rad/s");
+    if (std::abs(s.qdot[n]) > kMaxJointRate) fail(std::string(kJointNames[n]) + " rate " + std::to_string(s.qdot[n]) + " rad/s");
   for (int n = 0; n < kNumJoints; ++n)
     if (!std::isfinite(controller_.getCommand().target[n])) fail(std::string(kJointNames[n]) + " target is NaN");
 }

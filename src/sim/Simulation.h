@@ -17,6 +17,18 @@ class SimulationDiverged : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class Simulation;
+
+// Everything one run changes, copied (Simulation::saveState) and put back
+// (restoreState): a run can be reset, or branched from time t.
+struct SimulationSnapshot {
+  PhysicsSnapshot physics;
+  Controller controller;  // CPG and primitive states, decision tasks, marks, calibration
+  ControllerParams params;  // live parameters as they were
+  RobotSensors sensors;
+  GaitMetrics metrics;
+};
+
 class Simulation {
  public:
   Simulation(const RobotModel& model, ControllerParams* params, const PhysicsOptions& physics);
@@ -27,6 +39,10 @@ class Simulation {
   void step();
 
   double getTime() const { return sensors_.time; }
+  long getStepCount() const { return physics_.getStepCount(); }
+
+  SimulationSnapshot saveState() const;
+  void restoreState(const SimulationSnapshot& snapshot);
   double getStepSize() const { return physics_.getOptions().step; }
   const RobotSensors& getSensors() const { return sensors_; }
   Controller& controller() { return controller_; }
@@ -46,11 +62,13 @@ class Simulation {
   void checkSanity() const;
 
   const RobotModel& model_;
+  ControllerParams* params_;
   CrawlerSystem physics_;
   Controller controller_;
   RobotSensors sensors_;
   GaitMetrics metrics_;
   Timing timing_;
+  double start_height_ = 0;  // torso height at t = 0 (the divergence check)
 };
 
 }  // namespace crawlsim

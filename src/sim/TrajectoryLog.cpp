@@ -32,6 +32,10 @@ constexpr ContactSite kLoggedSites[] = {ContactSite::LeftHand, ContactSite::Righ
                                         ContactSite::RightKnee, ContactSite::LeftFoot, ContactSite::RightFoot};
 }  // namespace
 
+void TrajectoryLog::onStep(const Simulation& sim, const std::vector<ReachEvent>&) {
+  if (sim.getStepCount() % every_steps_ == 0) append(sim);
+}
+
 std::vector<std::string> TrajectoryLog::columnNames() {
   std::vector<std::string> c = {"t", "torso_x", "torso_y", "torso_z", "torso_roll", "torso_pitch", "torso_yaw"};
   for (auto limb : kLimbNames) {

@@ -6,11 +6,15 @@
 #include <string>
 #include <vector>
 
+#include "sim/RunObserver.h"
+
 namespace crawlsim {
 
 class Simulation;
 
-class TrajectoryLog {
+// As an observer of a run: a row at start, then every `every_steps` steps (counted from
+// t = 0, so a restored run logs at the same times), closed when the run finishes.
+class TrajectoryLog : public RunObserver {
  public:
   TrajectoryLog() = default;
   ~TrajectoryLog();
@@ -23,11 +27,17 @@ class TrajectoryLog {
   void close();
   bool isOpen() const { return file_ != nullptr; }
 
+  void setEverySteps(long steps) { every_steps_ = steps < 1 ? 1 : steps; }
+  void onStart(const Simulation& sim) override { append(sim); }
+  void onStep(const Simulation& sim, const std::vector<ReachEvent>&) override;
+  void onFinish(const Simulation&, const std::vector<ReachEvent>&) override { close(); }
+
   static std::vector<std::string> columnNames();
 
  private:
   std::FILE* file_ = nullptr;
   std::string buffer_;
+  long every_steps_ = 1;
 };
 
 }  // namespace crawlsim

@@ -1,4 +1,4 @@
-#include "model/ModelLoader.h"
+#include "ModelLoader.h"
 
 #include <lua.h>
 
@@ -45,11 +45,6 @@ void require(bool ok, const std::string& where, const std::string& field, const 
 }
 
 }  // namespace
-
-double RobotModel::totalMass() const {
-  return torso.pelvis_mass + torso.trunk_mass + torso.head_mass +
-         2 * (upper_arm.mass + forearm.mass + thigh.mass + shank.mass);
-}
 
 RobotModel loadRobotModel(const std::string& path) {
   RobotModel m;

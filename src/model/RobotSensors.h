@@ -3,8 +3,8 @@
 #include <Eigen/Dense>
 #include <array>
 
-#include "control/Limb.h"
-#include "physics/ContactSite.h"
+#include "model/Limb.h"
+#include "model/ContactSite.h"
 
 namespace crawlsim {
 
