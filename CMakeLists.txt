@@ -119,6 +119,8 @@ target_link_libraries(crawlsim_viz PUBLIC crawlsim_sim PRIVATE SimTKsimbody SimT
 add_library(crawlsim_scripting STATIC
   bindings/LuaSandbox.cpp
   bindings/TableReader.cpp
+  bindings/ApiNames.cpp
+  bindings/LuaFormat.cpp
   bindings/ScenarioApi.cpp
   bindings/ModelLoader.cpp)
 crawlsim_layer(crawlsim_scripting)
@@ -130,6 +132,7 @@ add_library(crawlsim_core STATIC
   src/app/ScenarioSession.cpp
   src/app/RunCommand.cpp
   src/app/FigureData.cpp
+  src/app/LineEditor.cpp
   src/app/ReplCommand.cpp
   src/app/SnapshotCommand.cpp
   src/app/SweepCommand.cpp

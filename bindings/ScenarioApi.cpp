@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "ApiNames.h"
 #include "TableReader.h"
 #include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
@@ -27,6 +28,8 @@ std::string fmtNumber(double v) {
 // scenario{ name=, duration=, seed=, model=, log_dt=, step= }
 int l_scenario(lua_State* L) {
   auto& a = api(L);
+  if (a.simulation())
+    return luaL_error(L, "scenario{} sets up a run: call it at the top level of a scenario file, not once the run started");
   luaL_checktype(L, 1, LUA_TTABLE);
   auto& c = a.config();
   try {
@@ -181,10 +184,18 @@ int l_sim_index(lua_State* L) {
   }
   lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");
   if (lua_getfield(L, -1, key.c_str()) != LUA_TNIL) return 1;
-  std::vector<std::string> known = {"time", "torso", "mark", "fell", "distance", "events"};
-  std::string hint = nearestName(key, known);
-  return luaL_error(L, "unknown field sim.%s%s (known: time, torso, mark, fell, distance, events)", key.c_str(),
-                    hint.empty() ? "" : (" (did you mean sim." + hint + "?)").c_str());
+  lua_pop(L, 1);
+  // The names this state has: sim.time and every registered function (the REPL adds some).
+  std::vector<std::string> known = {"time"};
+  for (const auto& name : apiMembers("sim", true)) {
+    if (lua_getfield(L, -1, name.c_str()) != LUA_TNIL) known.push_back(name);
+    lua_pop(L, 1);
+  }
+  std::string list;
+  for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+  const std::string hint = nearestName(key, known);
+  return luaL_error(L, "unknown field sim.%s%s (known: %s)", key.c_str(),
+                    hint.empty() ? "" : (" (did you mean sim." + hint + "?)").c_str(), list.c_str());
 }
 
 // sim.torso() -> {x, y, z}; sim.mark(id) -> table or nil; sim.fell(); sim.distance()
@@ -386,6 +397,34 @@ int l_readonly(lua_State* L) {
   return luaL_error(L, "sim.%s is read-only", luaL_checkstring(L, 2));
 }
 
+// _G's __index once the API is protected: the API table first, then the sandbox's own.
+int l_globals_index(lua_State* L) {
+  lua_pushvalue(L, 2);
+  if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TNIL) return 1;
+  lua_pop(L, 1);
+  if (lua_isnil(L, lua_upvalueindex(2))) return 0;
+  lua_pushvalue(L, lua_upvalueindex(2));
+  lua_pushvalue(L, 1);
+  lua_pushvalue(L, 2);
+  lua_call(L, 2, 1);
+  return 1;
+}
+
+// _G's __newindex: an API name cannot be replaced (`cpg = nil` would silently break the
+// scenario); any other global is set as usual.
+int l_globals_newindex(lua_State* L) {
+  lua_pushvalue(L, 2);
+  if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TNIL) {
+    const char* key = lua_tostring(L, 2);
+    const ApiName* api = key ? findApiName(key) : nullptr;
+    return luaL_error(L, "'%s' is part of the scenario API (%s) and cannot be assigned; use another name",
+                      key ? key : "?", api ? std::string(api->signature).c_str() : "crawlsim");
+  }
+  lua_pop(L, 1);
+  lua_rawset(L, 1);
+  return 0;
+}
+
 }  // namespace
 
 ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), params_(params) {
@@ -401,11 +440,15 @@ void ScenarioApi::installGlobals() {
       {"scenario", l_scenario}, {"mark", l_mark}, {"at", l_at}, {"every", l_every}, {"on", l_on},
       {"remove_mark", l_remove_mark}};
   for (auto [name, fn] : fns) {
+    requireApiName(name);
     lua_pushlightuserdata(L, this);
     lua_pushcclosure(L, fn, 1);
     lua_setglobal(L, name);
   }
-  for (const auto& g : paramGroups()) installParamTable(g);
+  for (const auto& g : paramGroups()) {
+    requireApiName(g);
+    installParamTable(g);
+  }
   // sim
   lua_newtable(L);
   lua_newtable(L);
@@ -423,6 +466,7 @@ void ScenarioApi::installGlobals() {
       {"torso", l_sim_torso}, {"limb", l_sim_limb}, {"hand", l_sim_hand}, {"mark", l_sim_mark}, {"fell", l_sim_fell}, {"distance", l_sim_distance},
       {"events", l_sim_events}};
   for (auto [name, fn] : simFns) {
+    requireApiName(std::string("sim.") + name);
     lua_pushlightuserdata(L, this);
     lua_pushcclosure(L, fn, 1);
     lua_setfield(L, -2, name);
@@ -436,6 +480,7 @@ void ScenarioApi::installGlobals() {
                                                           {"distance_at_least", ExpectSpec::Kind::DistanceAtLeast},
                                                           {"that", ExpectSpec::Kind::Predicate}};
   for (auto [name, kind] : kinds) {
+    requireApiName(std::string("expect.") + name);
     lua_pushlightuserdata(L, this);
     lua_pushinteger(L, static_cast<int>(kind));
     lua_pushcclosure(L, l_expect, 2);
@@ -455,6 +500,43 @@ void ScenarioApi::installGlobals() {
   lua_setfield(L, -2, "__metatable");
   lua_setmetatable(L, -2);
   lua_setglobal(L, "rules");
+  protectGlobals();
+}
+
+void ScenarioApi::protectGlobals() {
+  lua_State* L = lua_.get();
+  lua_pushglobaltable(L);
+  if (lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.api") != LUA_TTABLE) {
+    lua_pop(L, 1);
+    lua_newtable(L);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, LUA_REGISTRYINDEX, "crawlsim.api");
+    // _G's metatable (the sandbox gave it one) gets the API table in front of its __index.
+    if (!lua_getmetatable(L, -2)) lua_newtable(L);
+    lua_pushvalue(L, -2);
+    lua_getfield(L, -2, "__index");
+    lua_pushcclosure(L, l_globals_index, 2);
+    lua_setfield(L, -2, "__index");
+    lua_pushvalue(L, -2);
+    lua_pushcclosure(L, l_globals_newindex, 1);
+    lua_setfield(L, -2, "__newindex");
+    lua_setmetatable(L, -3);
+  }
+  // Every top-level API name now in _G moves into the API table.
+  for (const auto& n : apiNames()) {
+    if (n.name.find('.') != std::string_view::npos) continue;
+    const std::string name(n.name);
+    lua_pushstring(L, name.c_str());
+    if (lua_rawget(L, -3) == LUA_TNIL) {  // not (or no longer) in _G itself
+      lua_pop(L, 1);
+      continue;
+    }
+    lua_setfield(L, -2, name.c_str());
+    lua_pushstring(L, name.c_str());
+    lua_pushnil(L);
+    lua_rawset(L, -4);
+  }
+  lua_pop(L, 2);
 }
 
 std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {

@@ -59,6 +59,11 @@ class ScenarioApi : public RunObserver {
   // Every event recorded so far (sim.events()).
   const std::vector<ReachEvent>& events() const { return run_.events; }
 
+  // Moves every top-level API name (ApiNames.h) of _G into a protected table: reading
+  // works as before, assigning one is an error naming it. Called again after the REPL
+  // adds its functions.
+  void protectGlobals();
+
   // Event names accepted by on().
   static const std::vector<std::string>& eventNames();
   void addHandler(const std::string& event, int ref) { run_.handlers[event].push_back(ref); }

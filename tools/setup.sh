@@ -38,6 +38,8 @@ packages=(
   python3 python3-matplotlib python3-numpy
   # crawlsim snapshot (headless X server, window grab, PNG conversion)
   xvfb xauth x11-apps imagemagick
+  # tests/test_repl_terminal.cpp drives the terminal REPL in a real terminal
+  tmux
 )
 
 missing=()

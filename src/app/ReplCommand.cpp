@@ -1,25 +1,31 @@
 #include "app/ReplCommand.h"
 #include "app/ScenarioSession.h"
 
-#include <editline/readline.h>
 #include <lauxlib.h>
 #include <lua.h>
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 #include <cstring>
 
+#include "ApiNames.h"
+#include "LuaFormat.h"
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
+#include "app/LineEditor.h"
 #include "app/RunCommand.h"
 #include "ModelLoader.h"
 #include "params/ParamRegistry.h"
@@ -30,6 +36,40 @@ namespace fs = std::filesystem;
 
 namespace crawlsim {
 namespace {
+
+// Where the REPL's output goes: straight to stdout, except while a line is being edited
+// (terminal mode), when it waits in `pending` until the person presses Enter.
+struct ReplOutput {
+  LineEditor* editor = nullptr;
+  std::string pending;
+  void write(const std::string& text) {
+    if (editor && editor->editing()) {
+      pending += text;
+    } else {
+      std::cout << text << std::flush;
+    }
+  }
+  void flushPending() {
+    std::cout << pending << std::flush;
+    pending.clear();
+  }
+};
+ReplOutput g_out;
+
+// print(...): as Lua's, through ReplOutput so it never lands inside the prompt.
+int l_print(lua_State* L) {
+  std::string line;
+  const int n = lua_gettop(L);
+  for (int i = 1; i <= n; ++i) {
+    size_t len = 0;
+    const char* s = luaL_tolstring(L, i, &len);
+    line.append(s, len);
+    lua_pop(L, 1);
+    if (i < n) line += "\t";
+  }
+  g_out.write(line + "\n");
+  return 0;
+}
 
 // Everything the REPL's Lua functions reach, through one upvalue.
 struct ReplSession {
@@ -119,34 +159,79 @@ int l_params(lua_State* L) {
   return 1;
 }
 
+// help([name]): the names of bindings/ApiNames.cpp, or one name's call form and help.
+int l_help(lua_State* L) {
+  std::string out;
+  if (lua_isnoneornil(L, 1)) {
+    for (const auto& n : apiNames()) {
+      char line[256];
+      std::snprintf(line, sizeof line, "  %-58s %s\n", std::string(n.signature).c_str(), std::string(n.help).c_str());
+      out += line;
+    }
+    out += "  help(\"name\") for one; params() for the live parameters' values and ranges\n";
+  } else {
+    const std::string name = luaL_checkstring(L, 1);
+    if (const ApiName* n = findApiName(name)) {
+      out = std::string(n->signature) + "\n  " + std::string(n->help) + "\n";
+    } else if (const ParamSpec* p = findParam(name.substr(0, name.find('.')), name.substr(name.find('.') + 1))) {
+      out = p->fullName() + " [" + fmt::format("{:g}, {:g}", p->min, p->max) + "] " + p->unit + "\n  " + p->description + "\n";
+    } else {
+      std::vector<std::string> all;
+      for (const auto& n : apiNames()) all.emplace_back(n.name);
+      for (const auto& p : paramRegistry()) all.push_back(p.fullName());
+      const std::string hint = nearestName(name, all);
+      return luaL_error(L, "help: no name '%s'%s", name.c_str(), hint.empty() ? "" : (" (did you mean '" + hint + "'?)").c_str());
+    }
+  }
+  g_out.write(out);
+  return 0;
+}
+
+// expectations(): every expect.* claim checked now, as the end of a run would.
+int l_expectations(lua_State* L) {
+  auto& s = session(L);
+  const auto results = s.api->evaluateExpectations(true);
+  std::string out;
+  for (const auto& e : results)
+    out += std::string(e.passed ? "  ok     " : "  FAILED ") + e.text + (e.detail.empty() ? "" : ": " + e.detail) + "\n";
+  if (results.empty()) out = "  no expectations (expect.reached, expect.no_fall, ... add them)\n";
+  g_out.write(out);
+  lua_pushboolean(L, std::all_of(results.begin(), results.end(), [](const Expectation& e) { return e.passed; }));
+  return 1;
+}
+
 void installReplFunctions(lua_State* L, ReplSession* s) {
   lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.simfns");  // looked up by sim.__index
   const std::pair<const char*, lua_CFunction> fns[] = {{"step", l_step},     {"reset", l_reset}, {"joint", l_joint},
                                                        {"pause", l_pause},   {"resume", l_resume}, {"speed", l_speed}};
   for (auto [name, fn] : fns) {
+    requireApiName(std::string("sim.") + name);
     lua_pushlightuserdata(L, s);
     lua_pushcclosure(L, fn, 1);
     lua_setfield(L, -2, name);
   }
   lua_pop(L, 1);
-  lua_pushlightuserdata(L, s);
-  lua_pushcclosure(L, l_params, 1);
-  lua_setglobal(L, "params");
+  const std::pair<const char*, lua_CFunction> globals[] = {{"params", l_params}, {"help", l_help}, {"expectations", l_expectations}};
+  for (auto [name, fn] : globals) {
+    requireApiName(name);
+    lua_pushlightuserdata(L, s);
+    lua_pushcclosure(L, fn, 1);
+    lua_setglobal(L, name);
+  }
+  lua_register(L, "print", l_print);
+  s->api->protectGlobals();
 }
 
-// Prints the values a chunk returned, like lua.c.
+// Prints the values a chunk returned, like lua.c, tables readably.
 void printResults(lua_State* L, int n) {
   if (n <= 0) return;
   std::string line;
   for (int i = -n; i < 0; ++i) {
-    size_t len = 0;
-    const char* s = luaL_tolstring(L, i, &len);
-    line.append(s, len);
-    lua_pop(L, 1);
+    line += formatLuaValue(L, i);
     if (i < -1) line += "\t";
   }
   lua_pop(L, n);
-  std::cout << line << std::endl;
+  g_out.write(line + "\n");
 }
 
 enum class Chunk { Complete, Incomplete, Error };
@@ -165,24 +250,7 @@ Chunk compileLine(lua_State* L, const std::string& code, std::string& error) {
   return Chunk::Error;
 }
 
-// --- Terminal mode: libedit line editing, history, completion; the simulation advances
-// in real time between keystrokes. One thread owns Lua and the simulation: a finished
-// line is run from the line handler, between simulation steps, so nothing races.
-struct TerminalRepl {
-  LuaSandbox* lua = nullptr;
-  ReplSession* session = nullptr;
-  std::string buffer;
-  bool done = false;
-  std::vector<std::string> words;  // completion candidates
-};
-TerminalRepl* g_term = nullptr;
-
-// quit(): leaves a terminal session (libedit's callback mode does not report Ctrl-D).
-int l_quit(lua_State*) {
-  if (g_term) g_term->done = true;
-  return 0;
-}
-
+// Runs `buffer` as a chunk once it is complete (else keeps it for the next line).
 void runChunk(LuaSandbox& lua, std::string& buffer, bool& incomplete) {
   lua_State* L = lua.get();
   std::string error;
@@ -191,85 +259,98 @@ void runChunk(LuaSandbox& lua, std::string& buffer, bool& incomplete) {
   incomplete = c == Chunk::Incomplete;
   if (incomplete) return;
   if (c == Chunk::Error) {
-    std::cout << error << std::endl;
+    g_out.write(error + "\n");
   } else {
     try {
       lua.protectedCall(0, LUA_MULTRET, "");
       printResults(L, lua_gettop(L) - top);
     } catch (const LuaError& e) {
-      std::cout << e.what() << std::endl;
+      g_out.write(std::string(e.what()) + "\n");
     }
   }
   lua_settop(L, top);
   buffer.clear();
 }
 
-void onLine(char* line) {
-  TerminalRepl& t = *g_term;
-  if (line == nullptr) {  // Ctrl-D
-    t.done = true;
-    return;
+// --- Terminal mode. Two threads: the line editor's (LineEditor: libedit, which blocks
+// while the person types) and this one, which owns Lua and the simulation and keeps the
+// robot crawling in real time. A finished line comes over to this thread and runs
+// between two simulation steps, so nothing races; nothing prints while a line is edited.
+// Ctrl-C: while a statement runs, the runner stops at the end of its step and the script
+// is interrupted (the simulation is intact); at the prompt, the line is cleared.
+std::atomic<bool> g_executing{false};
+std::atomic<bool> g_quit{false};
+Runner* g_runner = nullptr;
+LuaSandbox* g_lua = nullptr;
+LineEditor* g_editor = nullptr;
+
+void onTerminalSigint(int) {
+  if (g_executing.load()) {
+    if (g_runner) g_runner->requestStop();
+    if (g_lua) g_lua->requestInterrupt();
+  } else if (g_editor) {
+    g_editor->clearLineFromSignal();
   }
-  if (*line) add_history(line);
-  t.buffer += t.buffer.empty() ? std::string(line) : "\n" + std::string(line);
-  std::free(line);
-  bool incomplete = false;
-  runChunk(*t.lua, t.buffer, incomplete);
-  rl_set_prompt(incomplete ? ">> " : "> ");
 }
 
-char* completionGenerator(const char* text, int state) {
-  static std::size_t next = 0;
-  if (state == 0) next = 0;
-  const std::string prefix = text;
-  while (next < g_term->words.size()) {
-    const std::string& w = g_term->words[next++];
-    if (w.compare(0, prefix.size(), prefix) == 0) return strdup(w.c_str());
-  }
-  return nullptr;
+// quit(): leaves the session.
+int l_quit(lua_State*) {
+  g_quit = true;
+  return 0;
 }
 
-char** complete(const char* text, int, int) {
-  rl_attempted_completion_over = 1;  // no file-name completion
-  return rl_completion_matches(text, completionGenerator);
-}
-
-std::vector<std::string> completionWords() {
-  std::vector<std::string> w = {"quit()", "scenario", "mark", "remove_mark", "at", "every", "on", "rules", "expect", "params",
-                                "print", "sim.step", "sim.pause", "sim.resume", "sim.speed", "sim.reset", "sim.time",
-                                "sim.torso", "sim.mark", "sim.fell", "sim.distance", "sim.joint", "sim.events",
-                                "rules.choose_hand", "rules.release", "rules.can_start_reach", "rules.is_reachable",
-                                "expect.reached", "expect.no_fall", "expect.speed_at_least", "expect.distance_at_least",
-                                "expect.that"};
-  for (const auto& g : paramGroups()) w.push_back(g);
+std::vector<std::string> completionWords(lua_State* L) {
+  std::vector<std::string> w;
+  for (const auto& n : apiNames()) w.emplace_back(n.name);
   for (const auto& s : paramRegistry()) w.push_back(s.fullName());
+  for (const auto& r : ScenarioApi::ruleNames()) w.push_back(std::string("rules.") + r);
   for (auto j : kJointNames) w.push_back("\"" + std::string(j) + "\"");
+  for (auto l : kLimbNames) w.push_back("\"" + std::string(l) + "\"");
+  std::sort(w.begin(), w.end());
+  w.erase(std::unique(w.begin(), w.end()), w.end());
   return w;
 }
 
 int runTerminal(LuaSandbox& lua, ReplSession& s) {
-  TerminalRepl t;
-  t.lua = &lua;
-  t.session = &s;
-  t.words = completionWords();
-  g_term = &t;
   const char* home = std::getenv("HOME");
   const std::string historyFile = std::string(home ? home : ".") + "/.crawlsim_history";
-  read_history(historyFile.c_str());
-  rl_attempted_completion_function = complete;
-  rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/";
   std::cout << "crawlsim repl: Lua 5.4 beside the simulation, running in real time.\n"
-               "  sim.pause() sim.resume() sim.speed(2) sim.step(s) sim.reset() params()  cpg.mu = 0.2 ...\n"
-               "  Tab completes names; quit() leaves.\n";
+               "  help() lists the names; Tab completes them; Up/Down and Ctrl-R search the history;\n"
+               "  Ctrl-C stops a running statement; Ctrl-D or quit() leaves.\n"
+            << std::flush;
+  requireApiName("quit");
   lua_register(lua.get(), "quit", l_quit);
-  rl_callback_handler_install("> ", onLine);
+  s.api->protectGlobals();
+  LineEditor editor(completionWords(lua.get()), historyFile);
+  g_out.editor = &editor;
+  g_runner = s.runner;
+  g_lua = &lua;
+  g_editor = &editor;
+  auto previous = std::signal(SIGINT, onTerminalSigint);
+
   using Clock = std::chrono::steady_clock;
   auto last = Clock::now();
   const auto start = last;
   double owed = 0;  // simulated seconds the real-time clock asks for
-  while (!t.done) {
-    pollfd p{STDIN_FILENO, POLLIN, 0};
-    if (poll(&p, 1, 5) > 0) rl_callback_read_char();
+  std::string buffer;
+  bool incomplete = false;
+  editor.requestLine("> ");
+  while (!g_quit) {
+    std::string line;
+    const LineEditor::Got got = editor.poll(line, std::chrono::milliseconds(5));
+    if (got == LineEditor::Got::End) break;
+    if (got == LineEditor::Got::Line) {
+      g_out.flushPending();  // what the crawl printed while the person typed
+      buffer += buffer.empty() ? line : "\n" + line;
+      g_executing = true;
+      runChunk(lua, buffer, incomplete);
+      g_executing = false;
+      lua.clearInterrupt();
+      s.runner->clearStop();
+      last = Clock::now();  // the statement's own time is not owed to the clock
+      if (!g_quit) editor.requestLine(incomplete ? ">> " : "> ");
+      continue;
+    }
     const auto now = Clock::now();
     if (s.view) s.view->reportAt(std::chrono::duration<double>(now - start).count());
     const double wall = std::chrono::duration<double>(now - last).count();
@@ -285,17 +366,17 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
         owed -= s.sim->getStepSize();
       }
     } catch (const std::exception& e) {
-      std::cout << "\n" << e.what() << "\nsimulation paused; sim.reset() starts again" << std::endl;
+      g_out.write(std::string(e.what()) + "\nsimulation paused; sim.reset() starts again\n");
       s.paused = true;
-      rl_forced_update_display();
     }
   }
-  rl_callback_handler_remove();
-  // libedit's write_history() only writes into an existing file.
-  if (!fs::exists(historyFile)) std::ofstream(historyFile).close();
-  write_history(historyFile.c_str());
+  std::signal(SIGINT, previous);
+  g_editor = nullptr;
+  g_runner = nullptr;
+  g_lua = nullptr;
+  g_out.editor = nullptr;
+  g_out.flushPending();
   std::cout << std::endl;
-  g_term = nullptr;
   return kExitOk;
 }
 

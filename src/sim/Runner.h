@@ -37,6 +37,7 @@ class Runner {
   // of the current step.
   void requestStop() { stop_.store(true, std::memory_order_relaxed); }
   bool stopRequested() const { return stop_.load(std::memory_order_relaxed); }
+  void clearStop() { stop_.store(false, std::memory_order_relaxed); }
 
   // Wall-clock seconds spent in each observer (in the order added), while timing is on:
   // the benchmark's split. Off by default (no clock reads per step).
