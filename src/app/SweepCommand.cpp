@@ -16,14 +16,17 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
+#include "app/ContentHash.h"
 #include "app/RunCommand.h"
 #include "model/ModelLoader.h"
+#include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
 
 namespace fs = std::filesystem;
@@ -43,6 +46,7 @@ struct AxisValue {
 struct Axis {
   std::string name;
   std::vector<AxisValue> values;
+  bool live() const { return name.find('.') != std::string::npos; }  // a live parameter, else setup's
 };
 
 struct SweepSpec {
@@ -50,6 +54,7 @@ struct SweepSpec {
   std::string base;     // base scenario, resolved path
   double duration = 0;  // 0: the base scenario's
   std::vector<Axis> axes;
+  bool has_setup = false;
 };
 
 // sweep{} reads its table into the registry; the spec is read from there.
@@ -112,6 +117,7 @@ SweepSpec readSweepSpec(LuaSandbox& lua, const std::string& file) {
   if (s.duration < 0 || s.duration > 3600) t.fail("duration", "must be in [0, 3600] s");
   lua_getfield(L, -1, "setup");
   if (!lua_isnil(L, -1) && !lua_isfunction(L, -1)) t.fail("setup", "must be a function(point)");
+  s.has_setup = lua_isfunction(L, -1);
   lua_pop(L, 1);
   t.has("setup");
   t.string("description", "");
@@ -172,14 +178,204 @@ long pointCount(const SweepSpec& s) {
   return n;
 }
 
+// The output columns a point record writes; an axis may not take one of these names.
+const std::vector<std::string>& recordColumns() {
+  static const std::vector<std::string> cols = {
+      "index",          "reached",          "used_hand",      "error_m",         "fell",           "fall_time_s",
+      "unsafe_skips",   "speed_before_mps", "speed_after_mps", "speed_after_plain_mps", "recovery_ratio",
+      "recovery_time_s", "distance_m",      "error",          "key"};
+  return cols;
+}
+
+// Every axis reaches something, and every value is valid, before anything runs: a dotted
+// name is a live parameter of the registry and each value within its range; any other
+// name is read by setup(point), so there must be one (whether it reads it is checked on
+// each point before its run, see checkSetupReads).
+void validateAxes(const SweepSpec& s, const std::string& file) {
+  std::vector<std::string> allParams;
+  for (const auto& p : paramRegistry()) allParams.push_back(p.fullName());
+  for (std::size_t a = 0; a < s.axes.size(); ++a) {
+    const Axis& axis = s.axes[a];
+    const std::string where = fmt::format("{}: sweep{{}} axes[{}] '{}'", file, a + 1, axis.name);
+    for (std::size_t b = 0; b < a; ++b)
+      if (s.axes[b].name == axis.name) throw LuaError(where + ": declared twice (also axes[" + std::to_string(b + 1) + "])");
+    const auto& cols = recordColumns();
+    if (std::find(cols.begin(), cols.end(), axis.name) != cols.end())
+      throw LuaError(where + ": the name of an output column of results.csv; rename the axis");
+    if (!axis.live()) {
+      if (!s.has_setup)
+        throw LuaError(where + ": reaches nothing: it has no dot (so it is no live parameter such as cpg.mu) and the " +
+                       "sweep has no setup(point) function to read it");
+      continue;
+    }
+    const auto dot = axis.name.find('.');
+    const ParamSpec* spec = findParam(std::string_view(axis.name).substr(0, dot), std::string_view(axis.name).substr(dot + 1));
+    if (spec == nullptr) {
+      const std::string hint = nearestName(axis.name, allParams);
+      throw LuaError(where + ": no live parameter of that name" +
+                     (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)") + "; `crawlsim repl` then params() lists them");
+    }
+    for (std::size_t k = 0; k < axis.values.size(); ++k) {
+      const AxisValue& v = axis.values[k];
+      if (!v.is_number) throw LuaError(fmt::format("{}: value {} (\"{}\") must be a number", where, k + 1, v.text));
+      ControllerParams scratch;
+      const std::string why = setParam(scratch, *spec, v.number);
+      if (!why.empty()) throw LuaError(fmt::format("{}: value {} ({:g}): {}", where, k + 1, v.number, why));
+    }
+  }
+}
+
+// The live-parameter values of a point: its baseline is the plain crawl with exactly these.
+std::vector<double> liveValues(const SweepSpec& s, const std::vector<AxisValue>& values) {
+  std::vector<double> v;
+  for (std::size_t a = 0; a < s.axes.size(); ++a)
+    if (s.axes[a].live()) v.push_back(values[a].number);
+  return v;
+}
+
+// What a point's result depends on besides its axis values: the bytes of the sweep script,
+// the base scenario, every file of its lib/ folder and the model, and the binary. Paths are
+// not part of the key (a shard run from another directory is the same sweep).
+struct SweepInputs {
+  ordered_json parts;  // role -> { path, sha256 } or a value, written to the manifest
+  std::string key;     // sha256 over the roles and their digests
+};
+
+SweepInputs calcInputs(const std::string& sweepFile, const SweepSpec& spec, const std::string& modelPath) {
+  SweepInputs in;
+  std::string material = "crawlsim sweep inputs 1\n";
+  auto file = [&](const std::string& role, const fs::path& path) {
+    const std::string h = sha256File(path.string());
+    if (h.empty()) throw LuaError(path.string() + ": cannot be read (an input of the sweep)");
+    in.parts[role] = {{"path", path.string()}, {"sha256", h}};
+    material += role + " " + h + "\n";
+  };
+  auto value = [&](const std::string& role, const std::string& v) {
+    in.parts[role] = v;
+    material += role + " " + v + "\n";
+  };
+  file("sweep", sweepFile);
+  file("base", spec.base);
+  const fs::path lib = fs::path(scenarioDir(spec.base)) / "lib";
+  std::vector<fs::path> libFiles;
+  if (fs::is_directory(lib))
+    for (const auto& e : fs::recursive_directory_iterator(lib))
+      if (e.is_regular_file()) libFiles.push_back(e.path());
+  std::sort(libFiles.begin(), libFiles.end());
+  for (const auto& f : libFiles) file("lib/" + fs::relative(f, lib).generic_string(), f);
+  file("model", modelPath);
+  value("crawlsim", CRAWLSIM_VERSION);
+  value("simbody", CRAWLSIM_SIMBODY_BUILD);
+  const std::string exe = sha256File("/proc/self/exe");
+  if (exe.empty()) throw LuaError("cannot read /proc/self/exe to key the sweep's results by the binary");
+  value("binary_sha256", exe);
+  in.key = sha256Hex(material);
+  return in;
+}
+
+std::string canonicalValue(const ordered_json& v) {
+  return v.is_string() ? "\"" + v.get<std::string>() + "\"" : fmt::format("{:.17g}", v.get<double>());
+}
+
+// A point's key: the sweep's inputs, its index and its axis values (as stored in its json,
+// so sweep-merge can check it without the sweep script).
+std::string pointKey(const std::string& inputsKey, const std::vector<std::string>& axisNames, long index,
+                     const ordered_json& rec) {
+  std::string material = "crawlsim sweep point 1\n" + inputsKey + "\n" + std::to_string(index) + "\n";
+  for (const auto& name : axisNames) {
+    if (!rec.contains(name) || !(rec[name].is_number() || rec[name].is_string())) return "";
+    material += name + "=" + canonicalValue(rec[name]) + "\n";
+  }
+  return sha256Hex(material);
+}
+
+std::vector<std::string> axisNames(const SweepSpec& s) {
+  std::vector<std::string> n;
+  for (const auto& a : s.axes) n.push_back(a.name);
+  return n;
+}
+
+ordered_json axisRecord(const SweepSpec& s, long index) {
+  ordered_json rec;
+  rec["index"] = index;
+  const auto values = pointValues(s, index);
+  for (std::size_t a = 0; a < s.axes.size(); ++a) rec[s.axes[a].name] = values[a].toJson();
+  return rec;
+}
+
 struct Baseline {
   std::vector<Touchdown> touchdowns;
   std::vector<std::pair<double, double>> travel;  // (t, distance) every 10 ms
 };
 
+// __index/__pairs of the point table setup(point) gets: they note which axes it reads.
+int l_pointIndex(lua_State* L) {
+  lua_pushvalue(L, 2);
+  lua_pushboolean(L, 1);
+  lua_settable(L, lua_upvalueindex(2));
+  lua_pushvalue(L, 2);
+  lua_gettable(L, lua_upvalueindex(1));
+  return 1;
+}
+int l_pointNewIndex(lua_State* L) {
+  lua_settop(L, 3);
+  lua_rawset(L, lua_upvalueindex(1));
+  return 0;
+}
+int l_valuesNext(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  lua_settop(L, 2);
+  if (lua_next(L, 1)) return 2;
+  lua_pushnil(L);
+  return 1;
+}
+int l_pointPairs(lua_State* L) {
+  lua_pushnil(L);
+  while (lua_next(L, lua_upvalueindex(1))) {
+    lua_pop(L, 1);
+    lua_pushvalue(L, -1);
+    lua_pushboolean(L, 1);
+    lua_settable(L, lua_upvalueindex(2));
+  }
+  lua_pushcfunction(L, l_valuesNext);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_pushnil(L);
+  return 3;
+}
+
+// Pushes the point proxy over the table at the top (which it pops); reads go to `reads`.
+void pushPointProxy(lua_State* L, int reads) {
+  const int values = lua_gettop(L);
+  lua_newtable(L);  // the proxy
+  lua_newtable(L);  // its metatable
+  const std::pair<const char*, lua_CFunction> metas[] = {{"__index", l_pointIndex}, {"__newindex", l_pointNewIndex},
+                                                          {"__pairs", l_pointPairs}};
+  for (const auto& [name, fn] : metas) {
+    lua_pushvalue(L, values);
+    lua_pushvalue(L, reads);
+    lua_pushcclosure(L, fn, 2);
+    lua_setfield(L, -2, name);
+  }
+  lua_setmetatable(L, -2);
+  lua_remove(L, values);
+}
+
+enum class PointMode {
+  kBaseline,   // the plain crawl with the point's live parameters, no marks, no setup
+  kSetupOnly,  // everything up to the run (axes, setup): validates the point, runs nothing
+  kFull,
+};
+
+struct PointRun {
+  ordered_json record;
+  Baseline baseline;                 // kBaseline
+  std::vector<std::string> unread;  // kSetupOnly: setup axes setup(point) did not read
+};
+
 // Runs one scenario (the base, with the sweep's point applied) and returns its record.
-ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long index, const Baseline* baseline,
-                      Baseline* recordBaseline) {
+PointRun runPoint(const std::string& sweepFile, const SweepSpec& spec, long index, PointMode mode,
+                  const Baseline* baseline) {
+  PointRun out;
   ScenarioSession session(spec.base);
   LuaSandbox& lua = session.lua();
   ScenarioApi& api = session.api();
@@ -189,17 +385,25 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   lua_settop(L, 0);
   session.load();
   const auto values = pointValues(spec, index);
-  ordered_json rec;
-  rec["index"] = index;
-  if (recordBaseline == nullptr) {
-    // The point's table, the baseline's natural landings, then live parameters and setup.
+  ordered_json& rec = out.record;
+  rec = axisRecord(spec, index);
+  // Dotted axis names are live parameters: "cpg.mu" = 0.25 (the baseline's too).
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    if (!spec.axes[a].live()) continue;
+    const std::string code = spec.axes[a].name + " = " + fmt::format("{:.17g}", values[a].number);
+    lua.runString(code, "=sweep axis " + spec.axes[a].name, 0);
+  }
+  if (mode != PointMode::kBaseline) {
+    // The point's table, the baseline's natural landings, then setup.
+    lua_newtable(L);
+    const int reads = lua_gettop(L);
     lua_newtable(L);
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
       if (values[a].is_number) lua_pushnumber(L, values[a].number);
       else lua_pushstring(L, values[a].text.c_str());
       lua_setfield(L, -2, spec.axes[a].name.c_str());
-      rec[spec.axes[a].name] = values[a].toJson();
     }
+    pushPointProxy(L, reads);
     lua_setglobal(L, "point");
     lua_newtable(L);
     int k = 1;
@@ -212,13 +416,6 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
       lua_rawseti(L, -2, k++);
     }
     lua_setglobal(L, "baseline_touchdowns");
-    // Dotted axis names are live parameters: "cpg.mu" = 0.25.
-    for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-      const auto dot = spec.axes[a].name.find('.');
-      if (dot == std::string::npos || !values[a].is_number) continue;
-      const std::string code = spec.axes[a].name + " = " + fmt::format("{:.17g}", values[a].number);
-      lua.runString(code, "=sweep axis " + spec.axes[a].name, 0);
-    }
     lua_getfield(L, LUA_REGISTRYINDEX, "crawlsim.sweep");
     lua_getfield(L, -1, "setup");
     lua_remove(L, -2);
@@ -228,7 +425,17 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
     } else {
       lua_pop(L, 1);
     }
+    if (mode == PointMode::kSetupOnly) {
+      for (const auto& axis : spec.axes) {
+        lua_getfield(L, reads, axis.name.c_str());
+        if (!axis.live() && !lua_toboolean(L, -1)) out.unread.push_back(axis.name);
+        lua_pop(L, 1);
+      }
+      return out;
+    }
+    lua_settop(L, 0);
   }
+  const bool recordBaseline = mode == PointMode::kBaseline;
   ScenarioConfig& cfg = api.config();
   if (spec.duration > 0) cfg.duration = spec.duration;
   Simulation& sim = session.start();
@@ -247,10 +454,12 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   }
   const auto& met = sim.metrics();
   if (recordBaseline) {
-    recordBaseline->touchdowns = met.touchdowns();
-    for (double t = 0; t <= sim.getTime() + 1e-9; t += 0.01) recordBaseline->travel.emplace_back(t, met.distanceBetween(0, t));
-    return rec;
+    if (!error.empty()) throw std::runtime_error(error);
+    out.baseline.touchdowns = met.touchdowns();
+    for (double t = 0; t <= sim.getTime() + 1e-9; t += 0.01) out.baseline.travel.emplace_back(t, met.distanceBetween(0, t));
+    return out;
   }
+  const double tRun = sim.getTime();
   const auto& marks = sim.controller().decision().marks();
   const Mark* m = marks.empty() ? nullptr : &marks.front();
   rec["reached"] = m && m->reached;
@@ -260,38 +469,68 @@ ordered_json runPoint(const std::string& sweepFile, const SweepSpec& spec, long 
   rec["fall_time_s"] = met.fallTime() ? ordered_json(*met.fallTime()) : ordered_json(nullptr);
   rec["unsafe_skips"] = m ? m->unsafe_skips : 0;  // swings the safety check refused the reach
   // Speed over 3 s before the reach and 5 s after its end; recovery = how much of the
-  // plain crawl's travel over those 5 s this run made (1 = no lasting cost).
+  // plain crawl's travel over those 5 s this run made (1 = no lasting cost). A window
+  // that does not fit in the run leaves its columns empty and says why in `error`.
+  std::vector<std::string> why;
   const double tReach = m && m->reach_start_s ? *m->reach_start_s : NAN;
   const double tEnd = m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + 0.6 : NAN);
-  auto speed = [&](double a, double b) { return (b > a && b <= sim.getTime() + 1e-9) ? met.distanceBetween(a, b) / (b - a) : NAN; };
+  auto fits = [&](double a, double b) { return a >= -1e-9 && b > a && b <= tRun + 1e-9; };
+  auto speed = [&](double a, double b) { return fits(a, b) ? met.distanceBetween(a, b) / (b - a) : NAN; };
+  const double tPlain = baseline->travel.empty() ? 0.0 : baseline->travel.back().first;
   auto plainSpeed = [&](double a, double b) {
+    if (!(b > a && a >= -1e-9 && b <= tPlain + 1e-9)) return static_cast<double>(NAN);
     auto at = [&](double t) {
       for (const auto& p : baseline->travel) if (p.first >= t - 1e-9) return p.second;
-      return baseline->travel.empty() ? 0.0 : baseline->travel.back().second;
+      return baseline->travel.back().second;
     };
-    return (b > a) ? (at(b) - at(a)) / (b - a) : NAN;
+    return (at(b) - at(a)) / (b - a);
   };
   auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
-  rec["speed_before_mps"] = num(speed(tReach - 3.0, tReach));
-  rec["speed_after_mps"] = num(speed(tEnd, tEnd + 5.0));
-  rec["speed_after_plain_mps"] = num(plainSpeed(tEnd, tEnd + 5.0));
-  rec["recovery_ratio"] = num(speed(tEnd, tEnd + 5.0) / plainSpeed(tEnd, tEnd + 5.0));
+  constexpr double kBefore = 3.0, kAfter = 5.0;
+  if (!m) why.push_back("no mark in the point, so no speed or recovery windows");
+  else if (!std::isfinite(tReach)) why.push_back("no reach started, so no speed or recovery windows");
+  else if (!fits(tReach - kBefore, tReach))
+    why.push_back(fmt::format("speed_before_mps: the {:g} s window before the reach (at {:.3f} s) starts before t = 0",
+                              kBefore, tReach));
+  if (std::isfinite(tReach) && !std::isfinite(tEnd))
+    why.push_back("speed_after_mps, recovery_ratio, recovery_time_s: the hand never touched down on the mark");
+  else if (std::isfinite(tEnd) && !fits(tEnd, tEnd + kAfter))
+    why.push_back(fmt::format("speed_after_mps, speed_after_plain_mps, recovery_ratio: the {:g} s window after the "
+                              "reach's end ({:.3f} s) ends after the run ({:g} s); a longer duration evaluates it",
+                              kAfter, tEnd, tRun));
+  rec["speed_before_mps"] = num(speed(tReach - kBefore, tReach));
+  rec["speed_after_mps"] = num(speed(tEnd, tEnd + kAfter));
+  rec["speed_after_plain_mps"] = num(plainSpeed(tEnd, tEnd + kAfter));
+  rec["recovery_ratio"] = num(speed(tEnd, tEnd + kAfter) / plainSpeed(tEnd, tEnd + kAfter));
   // Time to recover the gait: from the reach's end until the speed over one gait cycle
-  // (1 s window) is back to 95 % of the plain crawl's over the same window.
+  // (1 s window) is back to 95 % of the plain crawl's over the same window. Empty, with
+  // the reason, when no window fits, the robot fell or it did not recover within the run.
   double recovery = NAN;
-  if (std::isfinite(tEnd) && !met.fell()) {
-    constexpr double kWindow = 1.0, kEvery = 0.05;
-    for (double t = tEnd; t + kWindow <= sim.getTime() + 1e-9; t += kEvery) {
-      if (speed(t, t + kWindow) >= 0.95 * plainSpeed(t, t + kWindow)) {
-        recovery = t - tEnd;
-        break;
+  constexpr double kWindow = 1.0, kEvery = 0.05;
+  if (std::isfinite(tEnd)) {
+    if (met.fell()) {
+      why.push_back("recovery_time_s: the robot fell");
+    } else if (!fits(tEnd, tEnd + kWindow)) {
+      why.push_back(fmt::format("recovery_time_s: no {:g} s window fits between the reach's end ({:.3f} s) and the "
+                                "run's end ({:g} s)", kWindow, tEnd, tRun));
+    } else {
+      for (double t = tEnd; t + kWindow <= tRun + 1e-9; t += kEvery) {
+        if (speed(t, t + kWindow) >= 0.95 * plainSpeed(t, t + kWindow)) {
+          recovery = t - tEnd;
+          break;
+        }
       }
+      if (!std::isfinite(recovery))
+        why.push_back(fmt::format("recovery_time_s: not back to 95 % of the plain crawl's speed by the run's end ({:g} s)", tRun));
     }
   }
   rec["recovery_time_s"] = num(recovery);
   rec["distance_m"] = met.distance();
-  rec["error"] = error.empty() ? ordered_json(nullptr) : ordered_json(error);
-  return rec;
+  if (!error.empty()) why.insert(why.begin(), error);
+  std::string all;
+  for (const auto& w : why) all += (all.empty() ? "" : "; ") + w;
+  rec["error"] = all.empty() ? ordered_json(nullptr) : ordered_json(all);
+  return out;
 }
 
 std::string csvCell(const ordered_json& v) {
@@ -308,26 +547,100 @@ std::string csvCell(const ordered_json& v) {
   return s;
 }
 
-// results.csv from every points/*.json in dir, sorted by index: identical whatever the
-// number of jobs or shards that produced them.
-void writeResults(const fs::path& dir) {
+std::string pointFile(long index) { return fmt::format("{:06d}.json", index); }
+
+// Writes through a temporary name unique to this process: a reader never sees half a file.
+void writeAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
+  { std::ofstream(tmp, std::ios::binary) << text; }
+  fs::rename(tmp, path);
+}
+
+// The points of a folder, by index (the unreadable ones left out, named in `bad`).
+std::map<long, ordered_json> readPoints(const fs::path& dir, std::vector<fs::path>* bad) {
   std::map<long, ordered_json> rows;
+  if (!fs::is_directory(dir / "points")) return rows;
   for (const auto& e : fs::directory_iterator(dir / "points")) {
     if (e.path().extension() != ".json") continue;
     std::ifstream in(e.path());
     ordered_json j = ordered_json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.contains("index")) continue;
+    if (j.is_discarded() || !j.contains("index") || !j["index"].is_number_integer()) {
+      if (bad) bad->push_back(e.path());
+      continue;
+    }
     rows[j["index"].get<long>()] = j;
   }
-  std::ofstream out(dir / "results.csv", std::ios::binary);
-  if (rows.empty()) return;
-  std::vector<std::string> cols;
-  for (auto it = rows.begin()->second.begin(); it != rows.begin()->second.end(); ++it) cols.push_back(it.key());
-  for (std::size_t i = 0; i < cols.size(); ++i) out << cols[i] << (i + 1 < cols.size() ? "," : "\n");
-  for (const auto& [idx, j] : rows) {
-    for (std::size_t i = 0; i < cols.size(); ++i)
-      out << (j.contains(cols[i]) ? csvCell(j[cols[i]]) : "") << (i + 1 < cols.size() ? "," : "\n");
+  return rows;
+}
+
+// results.csv from the given points, sorted by index: identical whatever the number of jobs
+// or shards that produced them. The key stays in the points and the manifest.
+void writeResults(const fs::path& dir, const std::map<long, ordered_json>& rows) {
+  std::ostringstream out;
+  if (!rows.empty()) {
+    std::vector<std::string> cols;
+    for (auto it = rows.begin()->second.begin(); it != rows.begin()->second.end(); ++it)
+      if (it.key() != "key") cols.push_back(it.key());
+    for (std::size_t i = 0; i < cols.size(); ++i) out << cols[i] << (i + 1 < cols.size() ? "," : "\n");
+    for (const auto& [idx, j] : rows) {
+      for (std::size_t i = 0; i < cols.size(); ++i)
+        out << (j.contains(cols[i]) ? csvCell(j[cols[i]]) : "") << (i + 1 < cols.size() ? "," : "\n");
+    }
   }
+  writeAtomically(dir / "results.csv", out.str());
+}
+
+// OUT/manifest.json: what produced the folder's points, and each point's key.
+void writeManifest(const fs::path& dir, const std::string& name, const SweepInputs& in, const std::vector<std::string>& axes,
+                   long total, const std::map<long, ordered_json>& rows) {
+  ordered_json m;
+  m["sweep"] = name;
+  m["inputs_key"] = in.key;
+  m["inputs"] = in.parts;
+  m["axes"] = axes;
+  m["points_total"] = total;
+  ordered_json keys = ordered_json::object();
+  for (const auto& [idx, j] : rows) keys[pointFile(idx)] = j.value("key", "");
+  m["points"] = keys;
+  writeAtomically(dir / "manifest.json", m.dump(1) + "\n");
+}
+
+ordered_json readManifest(const fs::path& dir) {
+  std::ifstream in(dir / "manifest.json");
+  if (!in) return nullptr;
+  ordered_json m = ordered_json::parse(in, nullptr, false);
+  return m.is_discarded() || !m.is_object() ? ordered_json(nullptr) : m;
+}
+
+// Which inputs differ between an old manifest and this sweep, for the message.
+std::string changedInputs(const ordered_json& old, const SweepInputs& in, const std::vector<std::string>& axes) {
+  if (old.is_null()) return "the folder has no readable manifest.json";
+  std::vector<std::string> changed;
+  auto digest = [](const ordered_json& v) {
+    return v.is_object() ? v.value("sha256", std::string()) : v.is_string() ? v.get<std::string>() : std::string();
+  };
+  const ordered_json oldParts = old.value("inputs", ordered_json::object());
+  for (auto it = in.parts.begin(); it != in.parts.end(); ++it)
+    if (!oldParts.contains(it.key()) || digest(oldParts[it.key()]) != digest(it.value())) changed.push_back(it.key());
+  for (auto it = oldParts.begin(); it != oldParts.end(); ++it)
+    if (!in.parts.contains(it.key())) changed.push_back(it.key() + " (gone)");
+  if (old.value("axes", ordered_json::array()) != ordered_json(axes)) changed.push_back("axes");
+  if (changed.empty()) return "the axis values";
+  std::string s;
+  for (const auto& c : changed) s += (s.empty() ? "" : ", ") + c;
+  return s;
+}
+
+// Runs fn(0..n-1) on `jobs` threads; fn catches its own exceptions.
+template <class Fn>
+void parallelFor(std::size_t n, int jobs, Fn fn) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < n;) fn(k);
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, n))); ++j) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
 }
 
 }  // namespace
@@ -342,6 +655,7 @@ int runSweep(const SweepRequest& req) {
     return kExitBadInput;
   }
   SweepSpec spec;
+  SweepInputs inputs;
   try {
     ControllerParams params;
     LuaSandbox lua({}, 1);
@@ -350,70 +664,139 @@ int runSweep(const SweepRequest& req) {
     lua.runFile(req.sweep_file, 0);
     spec = readSweepSpec(lua, req.sweep_file);
     if (!fs::exists(spec.base)) throw LuaError(req.sweep_file + ": base scenario " + spec.base + " not found");
-  } catch (const LuaError& e) {
+    validateAxes(spec, req.sweep_file);
+    ScenarioSession base(spec.base);
+    base.load();
+    inputs = calcInputs(req.sweep_file, spec, resolveModelPath(base.config().model, spec.base));
+  } catch (const std::exception& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
   const fs::path out(req.out_dir);
   fs::create_directories(out / "points");
   const long total = pointCount(spec);
+  const auto names = axisNames(spec);
+  auto expectedKey = [&](long i) { return pointKey(inputs.key, names, i, axisRecord(spec, i)); };
+  // A stored point is reused only if its key says this very sweep produced it; any other
+  // (changed script, scenario, lib, model, binary or axes) is removed and rerun.
+  std::vector<fs::path> unreadable;
+  std::map<long, ordered_json> kept;
+  long stale = 0;
+  for (auto& [idx, j] : readPoints(out, &unreadable)) {
+    if (idx >= 0 && idx < total && j.value("key", std::string()) == expectedKey(idx)) {
+      kept[idx] = std::move(j);
+    } else {
+      fs::remove(out / "points" / pointFile(idx));
+      ++stale;
+    }
+  }
+  for (const auto& p : unreadable) fs::remove(p), ++stale;
+  if (stale > 0)
+    std::cerr << fmt::format("crawlsim: {}: {} stored point(s) were made by a different sweep (changed: {}); removed, "
+                             "this shard reruns its own\n",
+                             out.string(), stale, changedInputs(readManifest(out), inputs, names));
   std::vector<long> todo;
   long done = 0, mine = 0;
   for (long i = 0; i < total; ++i) {
     if (i % req.shard_count != req.shard_index - 1) continue;
     ++mine;
-    if (fs::exists(out / "points" / fmt::format("{:06d}.json", i))) ++done;  // resume
+    if (kept.count(i)) ++done;  // resume
     else todo.push_back(i);
   }
-  Baseline baseline;
-  try {
-    runPoint(req.sweep_file, spec, 0, nullptr, &baseline);
-  } catch (const std::exception& e) {
-    std::cerr << "crawlsim: baseline run of " << spec.base << " failed: " << e.what() << "\n";
-    return kExitBadInput;
-  }
   const int jobs = req.jobs > 0 ? req.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::atomic<std::size_t> next{0};
-  std::atomic<long> finished{0};
   std::mutex ioMutex;
   std::string firstError;
+  auto fail = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(ioMutex);
+    if (firstError.empty()) firstError = what;
+  };
+  // One baseline per combination of live-parameter values among the points to run: the
+  // natural landings of cpg.mu = 0.22 are mu = 0.22's own.
+  std::map<std::vector<double>, Baseline> baselines;
+  std::vector<long> baselineOf;  // a representative point of each combination
+  for (long i : todo) {
+    const auto live = liveValues(spec, pointValues(spec, i));
+    if (baselines.emplace(live, Baseline{}).second) baselineOf.push_back(i);
+  }
+  parallelFor(baselineOf.size(), jobs, [&](std::size_t k) {
+    const long i = baselineOf[k];
+    try {
+      Baseline b = runPoint(req.sweep_file, spec, i, PointMode::kBaseline, nullptr).baseline;
+      std::lock_guard<std::mutex> lock(ioMutex);
+      baselines[liveValues(spec, pointValues(spec, i))] = std::move(b);
+    } catch (const std::exception& e) {
+      fail(fmt::format("baseline run of {} (live parameters of point {}) failed: {}", spec.base, i, e.what()));
+    }
+  });
+  if (!firstError.empty()) {
+    std::cerr << "crawlsim: " << firstError << "\n";
+    return kExitBadInput;
+  }
+  auto baselineFor = [&](long i) { return &baselines.at(liveValues(spec, pointValues(spec, i))); };
+  // Every point's setup runs once before any point does: a bad mark or an axis setup never
+  // reads stops the sweep before its first run.
+  std::map<std::string, long> readBy;  // setup axis -> points whose setup read it
+  for (const auto& a : spec.axes)
+    if (!a.live()) readBy[a.name] = 0;
+  parallelFor(todo.size(), jobs, [&](std::size_t k) {
+    try {
+      const auto unread = runPoint(req.sweep_file, spec, todo[k], PointMode::kSetupOnly, baselineFor(todo[k])).unread;
+      std::lock_guard<std::mutex> lock(ioMutex);
+      for (auto& [name, n] : readBy)
+        if (std::find(unread.begin(), unread.end(), name) == unread.end()) ++n;
+    } catch (const std::exception& e) {
+      fail(fmt::format("point {}: {}", todo[k], e.what()));
+    }
+  });
+  for (const auto& [name, n] : readBy)
+    if (n == 0 && !todo.empty() && firstError.empty())
+      firstError = fmt::format("{}: sweep{{}} axis '{}' reaches nothing: setup(point) never reads point.{} (so "
+                               "every value would give the same run)",
+                               req.sweep_file, name, name);
+  if (!firstError.empty()) {
+    std::cerr << "crawlsim: " << firstError << " (nothing was run)\n";
+    writeResults(out, kept);
+    writeManifest(out, spec.name, inputs, names, total, kept);
+    return kExitBadInput;
+  }
+  std::atomic<long> finished{0}, windowNotes{0};
   const bool bar = !req.quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t k = next++;
-      if (k >= todo.size()) return;
-      const long idx = todo[k];
-      ordered_json rec;
-      try {
-        rec = runPoint(req.sweep_file, spec, idx, &baseline, nullptr);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(ioMutex);
-        if (firstError.empty()) firstError = fmt::format("point {}: {}", idx, e.what());
-        continue;
-      }
-      const fs::path tmp = out / "points" / fmt::format("{:06d}.json.tmp", idx);
-      { std::ofstream(tmp) << rec.dump(1) << "\n"; }
-      fs::rename(tmp, out / "points" / fmt::format("{:06d}.json", idx));  // atomic: resume never sees half a point
-      const long f = ++finished;
-      if (bar) {
-        std::lock_guard<std::mutex> lock(ioMutex);
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double eta = el / static_cast<double>(f) * static_cast<double>(todo.size() - f);
-        const int w = 30, filled = static_cast<int>(w * (done + f) / std::max(1L, mine));
-        std::fprintf(stderr, "\r  [%s%s] %ld/%ld points  ETA %4.0f s ", std::string(filled, '#').c_str(),
-                     std::string(w - filled, '.').c_str(), done + f, mine, eta);
-      }
+  parallelFor(todo.size(), jobs, [&](std::size_t k) {
+    const long idx = todo[k];
+    ordered_json rec;
+    try {
+      rec = runPoint(req.sweep_file, spec, idx, PointMode::kFull, baselineFor(idx)).record;
+    } catch (const std::exception& e) {
+      fail(fmt::format("point {}: {}", idx, e.what()));
+      return;
     }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))); ++j) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
+    if (rec["error"].is_string() && rec["error"].get<std::string>().find("ends after the run") != std::string::npos) ++windowNotes;
+    rec["key"] = expectedKey(idx);
+    writeAtomically(out / "points" / pointFile(idx), rec.dump(1) + "\n");  // resume never sees half a point
+    const long f = ++finished;
+    if (bar) {
+      std::lock_guard<std::mutex> lock(ioMutex);
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = el / static_cast<double>(f) * static_cast<double>(todo.size() - f);
+      const int w = 30, filled = static_cast<int>(w * (done + f) / std::max(1L, mine));
+      std::fprintf(stderr, "\r  [%s%s] %ld/%ld points  ETA %4.0f s ", std::string(filled, '#').c_str(),
+                   std::string(w - filled, '.').c_str(), done + f, mine, eta);
+    }
+  });
   if (bar) std::fprintf(stderr, "\n");
-  writeResults(out);
+  std::map<long, ordered_json> rows;
+  for (auto& [idx, j] : readPoints(out, nullptr))
+    if (idx >= 0 && idx < total && j.value("key", std::string()) == expectedKey(idx)) rows[idx] = std::move(j);
+  writeResults(out, rows);
+  writeManifest(out, spec.name, inputs, names, total, rows);
   std::cout << fmt::format("{}: {} points in this shard ({} already done, {} run) -> {}", spec.name, mine, done,
                            finished.load(), (out / "results.csv").string())
             << std::endl;
+  if (windowNotes > 0)
+    std::cerr << fmt::format("crawlsim: {} point(s): the speed window after the reach does not fit in the run "
+                             "(columns empty, reason in `error`); a longer duration evaluates it\n",
+                             windowNotes.load());
   if (!firstError.empty()) {
     std::cerr << "crawlsim: " << firstError << "\n";
     return kExitBadInput;
@@ -421,20 +804,71 @@ int runSweep(const SweepRequest& req) {
   return kExitOk;
 }
 
+// Joins shard folders of one sweep: every folder's manifest must name the same inputs and
+// every point's key must match them, so points of different sweeps are never mixed.
 int mergeSweeps(const std::vector<std::string>& dirs, const std::string& outDir) {
   const fs::path out(outDir);
-  fs::create_directories(out / "points");
+  ordered_json first;
+  std::string firstDir;
+  std::map<long, ordered_json> rows;
   for (const auto& d : dirs) {
     if (!fs::exists(fs::path(d) / "points")) {
       std::cerr << "crawlsim: " << d << ": not a sweep output folder (no points/)\n";
       return kExitBadInput;
     }
-    for (const auto& e : fs::directory_iterator(fs::path(d) / "points"))
-      if (e.path().extension() == ".json")
-        fs::copy_file(e.path(), out / "points" / e.path().filename(), fs::copy_options::overwrite_existing);
+    const ordered_json m = readManifest(d);
+    if (m.is_null() || !m.contains("inputs_key") || !m.contains("axes") || !m.contains("points_total")) {
+      std::cerr << "crawlsim: " << d << ": no readable manifest.json (made by an older crawlsim, or unfinished); "
+                << "run its shard again\n";
+      return kExitBadInput;
+    }
+    if (first.is_null()) {
+      first = m, firstDir = d;
+    } else if (m["inputs_key"] != first["inputs_key"] || m["axes"] != first["axes"] ||
+               m["points_total"] != first["points_total"]) {
+      SweepInputs in;
+      in.parts = first.value("inputs", ordered_json::object());
+      std::cerr << "crawlsim: " << d << " and " << firstDir << " are not shards of the same sweep (differ in: "
+                << changedInputs(m, in, first["axes"].get<std::vector<std::string>>()) << ")\n";
+      return kExitBadInput;
+    }
+    const auto names = m["axes"].get<std::vector<std::string>>();
+    const long total = m["points_total"].get<long>();
+    std::vector<fs::path> bad;
+    for (auto& [idx, j] : readPoints(d, &bad)) {
+      if (idx < 0 || idx >= total || j.value("key", std::string()) != pointKey(m["inputs_key"], names, idx, j)) {
+        std::cerr << "crawlsim: " << (fs::path(d) / "points" / pointFile(idx)).string()
+                  << ": its key does not match the folder's manifest (a point of another sweep, or edited)\n";
+        return kExitBadInput;
+      }
+      rows[idx] = std::move(j);
+    }
+    if (!bad.empty()) {
+      std::cerr << "crawlsim: " << bad.front().string() << ": not a readable point\n";
+      return kExitBadInput;
+    }
   }
-  writeResults(out);
-  std::cout << "merged " << dirs.size() << " folders -> " << (out / "results.csv").string() << std::endl;
+  if (first.is_null()) {
+    std::cerr << "crawlsim: sweep-merge needs at least one folder\n";
+    return kExitBadInput;
+  }
+  // OUT holds exactly the union afterwards: points of anything else are removed from it.
+  fs::create_directories(out / "points");
+  std::set<std::string> ours;
+  for (const auto& [idx, j] : rows) ours.insert(pointFile(idx));
+  for (const auto& e : fs::directory_iterator(out / "points"))
+    if (e.path().extension() == ".json" && !ours.count(e.path().filename().string())) fs::remove(e.path());
+  for (const auto& [idx, j] : rows) writeAtomically(out / "points" / pointFile(idx), j.dump(1) + "\n");
+  writeResults(out, rows);
+  SweepInputs in;
+  in.key = first["inputs_key"].get<std::string>();
+  in.parts = first.value("inputs", ordered_json::object());
+  const long total = first["points_total"].get<long>();
+  writeManifest(out, first.value("sweep", std::string()), in, first["axes"].get<std::vector<std::string>>(), total, rows);
+  std::cout << "merged " << dirs.size() << " folders (" << rows.size() << " of " << total << " points) -> "
+            << (out / "results.csv").string() << std::endl;
+  if (static_cast<long>(rows.size()) < total)
+    std::cerr << "crawlsim: " << total - static_cast<long>(rows.size()) << " point(s) of the sweep are in none of the folders\n";
   return kExitOk;
 }
 
