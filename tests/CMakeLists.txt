@@ -19,3 +19,12 @@ foreach(scenario ${CRAWLSIM_SCENARIOS})
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(scenario.${name} PROPERTIES TIMEOUT 600 LABELS scenario)
 endforeach()
+
+# The Slurm job-array path for real: a single-node Slurm on 127.0.0.1 started by the test
+# (root; slurm-wlm and munge from tools/setup.sh) runs a sharded sweep; merged = local run.
+# It fails, never skips, when Slurm cannot start; its own waits end well inside TIMEOUT.
+add_test(NAME slurm.sweep_array
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep.sh $<TARGET_FILE:crawlsim>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/slurm_sweep.lua 3
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(slurm.sweep_array PROPERTIES TIMEOUT 300 LABELS slurm)

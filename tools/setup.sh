@@ -38,6 +38,8 @@ packages=(
   python3 python3-matplotlib python3-numpy
   # crawlsim snapshot (headless X server, window grab, PNG conversion)
   xvfb xauth x11-apps imagemagick
+  # tests/slurm_sweep.sh: a single-node Slurm on localhost runs a sharded sweep as an array job
+  slurm-wlm munge
 )
 
 missing=()
