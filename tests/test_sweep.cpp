@@ -165,7 +165,9 @@ TEST(Sweep, BadSweepFileIsExit2) {
 class ChangedSweep : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fresh("changed_src");
+    // Each test its own folders: ctest runs the tests of this fixture in parallel.
+    name_ = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = fresh(name_ + "_src");
     writeFile(dir_ / "lib" / "offsets.lua", "-- v1\nreturn { forward = 0.0 }\n");
     writeFile(dir_ / "base.lua", "scenario{ name = 'base', duration = 10, seed = 1 }\n");
     writeSweep(2.5);
@@ -181,11 +183,12 @@ class ChangedSweep : public ::testing::Test {
   }
   // results.csv of a fresh run of the sweep as it is now.
   std::string reference() {
-    const fs::path ref = fresh("changed_ref");
+    const fs::path ref = fresh(name_ + "_ref");
     auto r = sweep(ref);
     EXPECT_EQ(r.code, 0) << r.output;
     return slurp(ref / "results.csv");
   }
+  std::string name_;
   fs::path dir_;
 };
 
