@@ -40,6 +40,8 @@ packages=(
   xvfb xauth x11-apps imagemagick
   # tests/test_repl_terminal.cpp drives the terminal REPL in a real terminal
   tmux
+  # tests/slurm_sweep.sh: a single-node Slurm on localhost runs a sharded sweep as an array job
+  slurm-wlm munge
 )
 
 missing=()

@@ -53,6 +53,7 @@ int ScenarioSession::open(const OpenOptions& o, std::string& error) {
     error = e.what();
     return kExitBadInput;
   }
+  if (!o.start_simulation) return kExitOk;
   try {
     start();
   } catch (const ModelError& e) {

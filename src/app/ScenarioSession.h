@@ -27,6 +27,8 @@ struct OpenOptions {
   // Runs between the script's top level and the start (a sweep point's axes and setup).
   // May throw LuaError.
   std::function<void(class ScenarioSession&)> before_start;
+  // false: load and configure only (a sweep's dry run of its setup); sim() is not there.
+  bool start_simulation = true;
 };
 
 // A run's whole state: the simulation's and the scripting layer's.
