@@ -45,6 +45,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# URDF files: an XML parser that keeps every element's line (the reader's error messages).
+find_package(tinyxml2 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 # The C++ build of Lua: Lua errors unwind C++ frames (destructors run).
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4-c++)
@@ -66,6 +68,7 @@ add_library(crawlsim_core STATIC
   bindings/TableReader.cpp
   bindings/ScenarioApi.cpp
   src/model/ModelLoader.cpp
+  src/model/UrdfReader.cpp
   src/control/Cpg.cpp
   src/control/ArmKinematics.cpp
   src/control/SupportPolygon.cpp
@@ -73,6 +76,7 @@ add_library(crawlsim_core STATIC
   src/control/Controller.cpp
   src/params/ParamRegistry.cpp
   src/physics/CrawlerSystem.cpp
+  src/physics/UrdfMultibody.cpp
   src/sim/GaitMetrics.cpp
   src/sim/Simulation.cpp
   src/sim/TrajectoryLog.cpp
@@ -85,6 +89,7 @@ add_library(crawlsim_core STATIC
   src/app/SnapshotCommand.cpp
   src/viz/CrawlerView.cpp
   src/app/SweepCommand.cpp
+  src/app/ModelInfoCommand.cpp
 )
 target_include_directories(crawlsim_core PUBLIC src bindings)
 target_compile_options(crawlsim_core PRIVATE ${CRAWLSIM_WARNINGS})
@@ -97,6 +102,7 @@ target_compile_definitions(crawlsim_core PUBLIC
 target_link_libraries(crawlsim_core PUBLIC
   SimTKsimbody SimTKmath SimTKcommon
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LUA PkgConfig::LIBEDIT)
+target_link_libraries(crawlsim_core PUBLIC tinyxml2::tinyxml2)
 target_precompile_headers(crawlsim_core PRIVATE <Simbody.h>)
 
 # An installed crawlsim still finds a Release Simbody outside the system paths.

@@ -34,6 +34,8 @@ packages=(
   libsimbody-dev libeigen3-dev liblua5.4-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libedit-dev
+  # the URDF reader (src/model/UrdfReader.cpp): XML with every element's line number
+  libtinyxml2-dev
   # tools/plot_trajectory.py, tools/plot_sweep.py
   python3 python3-matplotlib python3-numpy
   # crawlsim snapshot (headless X server, window grab, PNG conversion)

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/FigureData.h"
+#include "app/ModelInfoCommand.h"
 #include "app/ReplCommand.h"
 #include "app/RunCommand.h"
 #include "app/SnapshotCommand.h"
@@ -66,6 +67,11 @@ int main(int argc, char** argv) {
   discCmd->add_option("--gamma", figGamma, "discrete.gamma (1/s)")->check(CLI::Range(0.5, 200.0));
   figCmd->require_subcommand(1);
 
+  ModelInfoRequest info;
+  auto* infoCmd = app.add_subcommand("model-info", "Read a URDF robot description and report its mass, dof and joints");
+  infoCmd->add_option("file", info.file, "URDF file")->required();
+  infoCmd->add_flag("--joints", info.joints, "Also list every movable joint (limits, effort, line)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +94,7 @@ int main(int argc, char** argv) {
     return runSweep(sweep);
   }
   if (mergeCmd->parsed()) return mergeSweeps(mergeDirs, mergeOut);
+  if (infoCmd->parsed()) return runModelInfo(info);
   if (discCmd->parsed()) return writeDiscreteFigureData(figOut, figGamma, 10.0, 0.001);
   return kExitBadInput;
 }

@@ -1,0 +1,20 @@
+<robot name="bad">
+  <link name="base">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <link name="arm">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="shoulder" type="revolute">
+    <origin xyz="0 0.1x 0" rpy="0 0 0"/>
+    <parent link="base"/>
+    <child link="arm"/>
+    <limit lower="-1" upper="1" effort="10" velocity="5"/>
+  </joint>
+</robot>
