@@ -3,3 +3,8 @@
 add_executable(crawlsim_bench crawl_bench.cpp)
 target_link_libraries(crawlsim_bench PRIVATE crawlsim_core)
 target_compile_options(crawlsim_bench PRIVATE ${CRAWLSIM_WARNINGS})
+
+# urdf_crawl_posture: the crawl posture of a URDF iCub and the torques to hold it (issue 15).
+add_executable(urdf_crawl_posture urdf_crawl_posture.cpp)
+target_link_libraries(urdf_crawl_posture PRIVATE crawlsim_core)
+target_compile_options(urdf_crawl_posture PRIVATE ${CRAWLSIM_WARNINGS})
