@@ -45,6 +45,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# URDF files: an XML parser that keeps every element's line (the reader's error messages).
+find_package(tinyxml2 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 # The C++ build of Lua: Lua errors unwind C++ frames (destructors run).
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4-c++)
@@ -75,9 +77,9 @@ function(crawlsim_layer name)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endfunction()
 
-add_library(crawlsim_model STATIC src/model/RobotModel.cpp)
+add_library(crawlsim_model STATIC src/model/RobotModel.cpp src/model/UrdfReader.cpp)
 crawlsim_layer(crawlsim_model)
-target_link_libraries(crawlsim_model PUBLIC Eigen3::Eigen)
+target_link_libraries(crawlsim_model PUBLIC Eigen3::Eigen PRIVATE tinyxml2::tinyxml2)
 
 add_library(crawlsim_control STATIC
   src/control/Cpg.cpp
@@ -98,6 +100,11 @@ crawlsim_layer(crawlsim_physics)
 # header above this layer sees Simbody.
 target_link_libraries(crawlsim_physics PUBLIC crawlsim_model PRIVATE SimTKsimbody SimTKmath SimTKcommon)
 target_precompile_headers(crawlsim_physics PRIVATE <Simbody.h>)
+# The multibody of a URDF model (issue 15, first step): its interface is Simbody's own
+# (tests and `crawlsim model-info` read SimTK states), so Simbody is public here only.
+add_library(crawlsim_urdf_multibody STATIC src/physics/UrdfMultibody.cpp)
+crawlsim_layer(crawlsim_urdf_multibody)
+target_link_libraries(crawlsim_urdf_multibody PUBLIC crawlsim_model SimTKsimbody SimTKmath SimTKcommon)
 
 add_library(crawlsim_sim STATIC
   src/sim/GaitMetrics.cpp
@@ -136,6 +143,7 @@ add_library(crawlsim_core STATIC
   src/app/ReplCommand.cpp
   src/app/SnapshotCommand.cpp
   src/app/SweepCommand.cpp
+  src/app/ModelInfoCommand.cpp
 )
 crawlsim_layer(crawlsim_core)
 target_compile_definitions(crawlsim_core PUBLIC
@@ -143,7 +151,7 @@ target_compile_definitions(crawlsim_core PUBLIC
   CRAWLSIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CRAWLSIM_VERSION="${PROJECT_VERSION}"
   CRAWLSIM_SIMBODY_BUILD="${CRAWLSIM_SIMBODY_BUILD}")
-target_link_libraries(crawlsim_core PUBLIC crawlsim_scripting crawlsim_viz
+target_link_libraries(crawlsim_core PUBLIC crawlsim_scripting crawlsim_viz crawlsim_urdf_multibody
   fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::LIBEDIT)
 
 # An installed crawlsim still finds a Release Simbody outside the system paths.

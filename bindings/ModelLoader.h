@@ -3,15 +3,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/ModelError.h"
 #include "model/RobotModel.h"
 
 namespace crawlsim {
 
-// Invalid model file: the message names the file and the field.
-class ModelError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 RobotModel loadRobotModel(const std::string& path);
 
