@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ApiNames.h"
 #include "ScenarioApi.h"
 #include "params/ParamRegistry.h"
 
@@ -108,6 +109,20 @@ TEST(Docs, NamesEveryFunctionEventAndRule) {
                         "attempts", "active"})
     names.push_back("`" + std::string(f) + "`");
   for (const auto& n : names) EXPECT_NE(doc.find(n), std::string::npos) << n << " is not documented";
+}
+
+// The one name table (bindings/ApiNames.cpp): the scenario language's names are in
+// docs/scenarios.md, the REPL's own in the README's REPL section.
+TEST(Docs, NamesEveryEntryOfTheApiTable) {
+  const std::string doc = slurp(kDoc);
+  const std::string readme = slurp(fs::path(CRAWLSIM_SOURCE_DIR) / "README.md");
+  for (const auto& n : crawlsim::apiNames()) {
+    const std::string name(n.name);
+    const std::string& text = n.repl_only ? readme : doc;
+    const bool found = text.find("`" + name) != std::string::npos || text.find(name + "(") != std::string::npos ||
+                       text.find(name + "{") != std::string::npos || text.find(name + ".") != std::string::npos;
+    EXPECT_TRUE(found) << name << " is not documented in " << (n.repl_only ? "README.md" : "docs/scenarios.md");
+  }
 }
 
 TEST(Docs, HasExamples) { EXPECT_GE(examples().size(), 8u); }
