@@ -115,7 +115,9 @@ TEST(ScenarioRules, IsReachableFalseMeansNoReach) {
                                              "end\n"
                                              "expect.that(\"asked, never started\", function()\n"
                                              "  local m = sim.mark('m1')\n"
-                                             "  return asked > 0 and not m.reached and m.attempts == 0 and #sim.events() == 0\n"
+                                             "  local reach_events = 0\n"
+                                             "  for _, e in ipairs(sim.events()) do if e.event ~= 'missed' then reach_events = reach_events + 1 end end\n"
+                                             "  return asked > 0 and not m.reached and m.attempts == 0 and reach_events == 0\n"
                                              "end)\n");
   EXPECT_EQ(r.code, 0) << r.output;
 }

@@ -137,4 +137,21 @@ ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target) {
   return r;
 }
 
+ArmAngles solveArmIkNearest(const ArmGeometry& arm, const Eigen::Vector3d& target, ArmAngles q, int iterations) {
+  constexpr double kDamping = 1e-4;  // m^2: keeps the step bounded near the straight arm
+  auto clampToRanges = [&arm](ArmAngles a) {
+    return ArmAngles{std::clamp(a.flex, arm.flex_min, arm.flex_max), std::clamp(a.abd, arm.abd_min, arm.abd_max),
+                     std::clamp(a.elbow, arm.elbow_min, arm.elbow_max)};
+  };
+  q = clampToRanges(q);
+  for (int i = 0; i < iterations; ++i) {
+    const Eigen::Vector3d err = target - calcArmForwardKinematics(arm, q);
+    if (err.norm() < 1e-7) break;
+    const Eigen::Matrix3d J = calcArmJacobian(arm, q);
+    const Eigen::Vector3d dq = J.transpose() * (J * J.transpose() + kDamping * Eigen::Matrix3d::Identity()).ldlt().solve(err);
+    q = clampToRanges({q.flex + dq.x(), q.abd + dq.y(), q.elbow + dq.z()});
+  }
+  return q;
+}
+
 }  // namespace crawlsim

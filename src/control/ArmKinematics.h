@@ -41,4 +41,9 @@ Eigen::Matrix3d calcArmJacobian(const ArmGeometry& arm, const ArmAngles& q);
 // out of reach or out of the joint ranges is reported with the reason.
 ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target);
 
+// The joint angles inside the ranges whose hand comes closest to target: damped least
+// squares from q0 with the angles clamped to their ranges after each step (a planted hand
+// whose exact IK needs a joint past its limit still gets the nearest posture).
+ArmAngles solveArmIkNearest(const ArmGeometry& arm, const Eigen::Vector3d& target, ArmAngles q0, int iterations = 8);
+
 }  // namespace crawlsim

@@ -5,7 +5,13 @@
 namespace crawlsim {
 
 Controller::Controller(const RobotModel& model, ControllerParams* params)
-    : model_(model), params_(params), cpg_(&params->cpg), decision_(model, params) {
+    : model_(model),
+      params_(params),
+      cpg_params_(params->cpg),
+      cpg_(&cpg_params_),
+      decision_(model, params),
+      heading_(&params->heading),
+      planner_(&params->planner) {
   reset(Cpg::trotStart(params->cpg));
 }
 
@@ -14,6 +20,9 @@ void Controller::reset(const CpgState& start) {
   for (auto& arm : discrete_)
     for (auto& d : arm) d = DiscretePrimitive{};
   decision_.reset();
+  heading_.reset();
+  planner_.reset();
+  refreshCpgParams();
   t_ = 0;
   calcCommand(0);
 }
@@ -26,12 +35,16 @@ double Controller::calcRhythmicTarget(int n) const {
   const auto& g = params_->gait;
   if (j == LimbJoint::Flex) {
     // Stance (y > 0, x rising) moves the limb backward: flexion decreases.
-    return posture - (isArm(limb) ? g.arm_scale : g.leg_scale) * osc.x;
+    if (isArm(limb)) return posture - g.arm_scale * osc.x;
+    const double steer = heading_.getSteer();
+    if (steer == 0.0) return posture - g.leg_scale * osc.x;  // the plain rhythm, bit for bit
+    // Heading hold: the right leg's stride longer and the left's shorter turn left.
+    return posture - g.leg_scale * (1.0 + (isLeft(limb) ? -steer : steer)) * osc.x;
   }
   if (!isArm(limb)) return posture;  // hip abduction and knee held (paper section IV)
   // Arms flex elbow and abduction at the start of swing, back to posture by its end:
   // on in swing (sigmoid of -y), fading as x travels from +mu to -mu.
-  const double mu = std::max(params_->cpg.mu, 1e-6);
+  const double mu = std::max(cpg_params_.mu, 1e-6);
   const double on = 1.0 / (1.0 + std::exp(g.lift_sharpness * osc.y));
   // 1 - (1 - f)^p stays up longer than f and still ends with a finite slope at stance
   // onset (f^p with p < 1 dropped 0.12 rad in the last millisecond).
@@ -55,7 +68,14 @@ void Controller::calcCommand(double h) {
   }
 }
 
+void Controller::refreshCpgParams() {
+  cpg_params_ = params_->cpg;  // live writes act at the next step
+  const double f = planner_.getMuScale();
+  if (f != 1.0) cpg_params_.mu *= f;
+}
+
 void Controller::advance(double h, const RobotSensors& sensors) {
+  refreshCpgParams();
   cpg_.step(cpg_state_, h);
   for (int hi = 0; hi < 2; ++hi) {
     const ArmGoal& goal = decision_.getGoal(static_cast<Hand>(hi));
@@ -67,10 +87,16 @@ void Controller::advance(double h, const RobotSensors& sensors) {
     }
   }
   t_ = sensors.time;  // the physics clock (steps x h): no drift from summing h
+  const double yaw = std::atan2(sensors.torso_rotation(1, 0), sensors.torso_rotation(0, 0));
+  heading_.update(yaw, h, params_->heading.hold > 0.5 || !decision_.marks().empty());
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   for (int hi = 0; hi < 2; ++hi)
-    for (int j = 0; j < kJointsPerLimb; ++j) ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;
+    for (int j = 0; j < kJointsPerLimb; ++j) {
+      ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;
+      ctx.rhythmic[hi][j] = calcRhythmicTarget(jointIndex(armOf(static_cast<Hand>(hi)), static_cast<LimbJoint>(j)));
+    }
   decision_.update(ctx, h);
+  planner_.update(ctx, decision_, h);
   calcCommand(h);
 }
 

@@ -6,6 +6,8 @@
 #include "control/Cpg.h"
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
+#include "control/HeadingControl.h"
+#include "control/StepPlanner.h"
 #include "control/Parameters.h"
 #include "model/RobotModel.h"
 #include "physics/RobotSensors.h"
@@ -33,6 +35,8 @@ class Controller {
   const DiscretePrimitive& getDiscretePrimitive(Hand h, LimbJoint j) const {
     return discrete_[static_cast<int>(h)][static_cast<int>(j)];
   }
+  const HeadingControl& heading() const { return heading_; }
+  const StepPlanner& planner() const { return planner_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }
   const ControllerParams& params() const { return *params_; }
@@ -40,13 +44,18 @@ class Controller {
 
  private:
   void calcCommand(double h);
+  void refreshCpgParams();
 
   const RobotModel& model_;
   ControllerParams* params_;
+  // What the oscillators run on: params_->cpg with the step planner's factor on mu.
+  CpgParams cpg_params_;
   Cpg cpg_;
   CpgState cpg_state_{};
   std::array<std::array<DiscretePrimitive, kJointsPerLimb>, 2> discrete_{};
   DecisionLayer decision_;
+  HeadingControl heading_;
+  StepPlanner planner_;
   JointCommand command_{};
   double t_ = 0;
 };

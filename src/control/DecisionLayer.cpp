@@ -9,6 +9,10 @@ namespace {
 constexpr double kPredictStep = 0.002;   // s, CPG copy integrated to find stance onset
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
 constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
+// m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
+// in swing can still reach back (REFERENCE.md's stride is 0.285 m).
+constexpr double kPassedBehind = 0.10;
+constexpr double kAnchorRateTau = 0.02;  // s, low-pass of the anchored goal's rate (a few IK updates)
 }  // namespace
 
 DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* params)
@@ -22,6 +26,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
   };
   chooseHand = [](const Context& ctx, const Mark& m) {
     if (m.hand) return *m.hand;
+    if (m.planned_hand) return *m.planned_hand;  // the step planner shortened the strides for it
     const auto& hp = ctx.sensors->hand_position;
     const double dl = std::hypot(hp[0].x() - m.x, hp[0].y() - m.y);
     const double dr = std::hypot(hp[1].x() - m.x, hp[1].y() - m.y);
@@ -35,7 +40,10 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= p_->decision.reach_distance;
   };
   shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
-    if (p_->decision.hold_through_stance > 0.5) return calcSwingProgress(ctx, h) >= 0;
+    // A planted hand is let go when its swing begins: releasing the goal in stance would
+    // pull the arm back to the rhythmic path while the hand is on the ground (it slid).
+    if (p_->decision.hold_through_stance > 0.5 || p_->decision.anchor_stance > 0.5)
+      return calcSwingProgress(ctx, h) >= 0;
     return task.contact_time >= p_->decision.touch_time;
   };
 }
@@ -212,9 +220,100 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
   task.goal.elbow = ik.angles.elbow - model_.joint(limb, LimbJoint::Distal).posture;
 }
 
+void DecisionLayer::trackClosestLanding(const Context& ctx, Mark& m, Hand h) {
+  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+  const Eigen::Vector2d bias = getLandingBias(ctx, h);
+  const double d = std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y);
+  if (m.closest_landing_m >= 0 && d >= m.closest_landing_m) return;
+  m.closest_landing_m = d;
+  m.ik_reachable_at_closest = solveReachIk(h, calcMarkInTorso(ctx, m, h)).reachable;
+}
+
+void DecisionLayer::updatePassedMarks(const Context& ctx) {
+  // A mark is passed once it lies kPassedBehind behind both hands along the torso's
+  // heading: no natural landing can come back to it.
+  const auto& s = *ctx.sensors;
+  const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+  for (auto& m : marks_) {
+    if (!m.active || m.reached || m.passed) continue;
+    const int mi = static_cast<int>(&m - marks_.data());
+    if (tasks_[0].mark == mi || tasks_[1].mark == mi) continue;
+    bool behind = true;
+    for (const auto& hp : s.hand_position)
+      behind = behind && fwd.dot(Eigen::Vector2d(m.x - hp.x(), m.y - hp.y())) < -kPassedBehind;
+    if (!behind) continue;
+    m.passed = true;
+    if (m.miss.empty()) m.miss = explainMiss(m, p_->decision.reach_distance);
+    emit(ReachEvent::Kind::Missed, ctx.t, m, m.used_hand.value_or(m.hand.value_or(Hand::Left)), 0, m.miss);
+  }
+}
+
+void DecisionLayer::updateAnchorGoal(const Context& ctx, Hand h) {
+  auto& task = tasks_[static_cast<int>(h)];
+  const auto& s = *ctx.sensors;
+  // While the hand is planted its joint angles are fixed by where the torso is relative to
+  // the touchdown point; any other target pushes the hand along the ground once its load
+  // falls. Aim press_depth below the surface so it stays loaded.
+  const Eigen::Vector3d world(task.anchor.x(), task.anchor.y(), model_.contact.hand_radius - p_->decision.press_depth);
+  // From the measured angles, the nearest posture inside the joint ranges: an exact IK
+  // that fails (abduction < 0 for a hand planted inward) must not leave a stale goal, which
+  // let the rhythmic part drag the hand.
+  const Limb limb = armOf(h);
+  const ArmAngles q0{s.q[jointIndex(limb, LimbJoint::Flex)], s.q[jointIndex(limb, LimbJoint::Abd)],
+                     s.q[jointIndex(limb, LimbJoint::Distal)]};
+  Eigen::Matrix3d R = s.torso_rotation;
+  Eigen::Vector3d p = s.torso_position;
+  if (p_->decision.anchor_nominal > 0.5) {
+    // Solved in the torso frame the body would have going straight on: the measured
+    // frame let the arm follow every yaw of the body (a planted hand gave no restoring
+    // push and one reach turned the robot by ~25 deg).
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    const Eigen::Matrix3d tilt = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
+    R = Eigen::AngleAxisd(task.anchor_yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+    const Eigen::Vector3d v = velocity_avg_ * (ctx.t - task.anchor_t0);
+    p = Eigen::Vector3d(task.anchor_p0.x() + v.x(), task.anchor_p0.y() + v.y(), s.torso_position.z());
+  }
+  const ArmAngles q = solveArmIkNearest(arm(h), R.transpose() * (world - p), q0);
+  const auto& r = ctx.rhythmic[static_cast<int>(h)];
+  const Eigen::Vector3d g(q.flex - r[0], q.abd - r[1], q.elbow - r[2]);
+  // The body moves over the hand, so this goal moves; a critically damped primitive
+  // trails a goal moving at rate g' by (4 / gamma) g'. That lag left the arm pushing the
+  // hand backward while its load fell mid-stance: lead the goal by it.
+  if (task.anchor_t >= 0 && ctx.t > task.anchor_t) {
+    const Eigen::Vector3d rate = (g - task.anchor_goal) / (ctx.t - task.anchor_t);
+    task.anchor_rate += (rate - task.anchor_rate) * std::min(1.0, (ctx.t - task.anchor_t) / kAnchorRateTau);
+  }
+  task.anchor_goal = g, task.anchor_t = ctx.t;
+  const Eigen::Vector3d lead = g + task.anchor_rate * (p_->decision.anchor_lead * 4.0 / std::max(p_->discrete.gamma, 1e-6));
+  task.goal.active = true;
+  task.goal.flex = lead.x();
+  task.goal.abd = lead.y();
+  task.goal.elbow = lead.z();
+}
+
 void DecisionLayer::release(const Context& ctx, Hand h, const char* why) {
   auto& task = tasks_[static_cast<int>(h)];
-  if (task.mark >= 0) emit(ReachEvent::Kind::Released, ctx.t, marks_[task.mark], h, 0, why);
+  if (task.mark >= 0) {
+    Mark& m = marks_[task.mark];
+    std::string detail = why;
+    if (!m.reached) {
+      char text[200];
+      const double err = m.error_m.value_or(-1);
+      if (!task.touched)
+        std::snprintf(text, sizeof text, "%s: the hand did not land by its stance onset", why);
+      else if (err > m.radius)
+        std::snprintf(text, sizeof text, "touched down %.3f m from the mark (radius %.3f m)", err, m.radius);
+      else if (task.left_mark)
+        std::snprintf(text, sizeof text, "touched down %.3f m off, then left the mark after %.3f s (touch time %.3f s)",
+                      err, task.max_on_time, p_->decision.touch_time);
+      else
+        std::snprintf(text, sizeof text, "%s: %.3f s of the %.3f s touch time on the mark (touched down %.3f m off)",
+                      why, task.max_on_time, p_->decision.touch_time, err);
+      m.miss = text;
+      detail = text;
+    }
+    emit(ReachEvent::Kind::Released, ctx.t, m, h, 0, detail);
+  }
   task = HandTask{};
 }
 
@@ -223,6 +322,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
   Eigen::Vector3d v = s.torso_velocity;
   v.z() = 0;
   velocity_avg_ += (v - velocity_avg_) * std::min(1.0, dt / kVelocityTau);
+  updatePassedMarks(ctx);
   for (int hi = 0; hi < 2; ++hi) {
     const Hand h = static_cast<Hand>(hi);
     auto& task = tasks_[hi];
@@ -268,11 +368,12 @@ void DecisionLayer::update(const Context& ctx, double dt) {
       double bestD = INFINITY;
       for (std::size_t i = 0; i < marks_.size(); ++i) {
         const Mark& m = marks_[i];
-        if (!m.active || m.reached) continue;
+        if (!m.active || m.reached || m.passed) continue;
         if (tasks_[1 - hi].mark == static_cast<int>(i)) continue;
         const auto& refused = refused_this_swing_[hi];
         if (std::find(refused.begin(), refused.end(), static_cast<int>(i)) != refused.end()) continue;
         if (chooseHand(ctx, m) != h) continue;
+        trackClosestLanding(ctx, marks_[i], h);
         if (!isReachable(ctx, m, h)) continue;
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = static_cast<int>(i);
@@ -288,6 +389,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
           refused_this_swing_[hi].push_back(best);  // the next closest mark may be safe
           std::snprintf(text, sizeof text, " < %.3f m", p_->decision.safety_margin);
           marks_[best].unsafe_skips++;
+          marks_[best].last_margin_m = support.margin;
           emit(ReachEvent::Kind::SkippedUnsafe, ctx.t, marks_[best], h, 0, detail + text);
           continue;
         }
@@ -308,7 +410,14 @@ void DecisionLayer::update(const Context& ctx, double dt) {
           }
           emit(ReachEvent::Kind::Touchdown, ctx.t, m, h, err);
           task.phase = TaskPhase::Contact;
-          if (p_->decision.freeze_on_touchdown > 0.5 && p_->decision.hold_through_stance < 0.5) {
+          task.anchor = Eigen::Vector2d(contact.point.x(), contact.point.y());
+          task.anchor_p0 = s.torso_position;
+          task.anchor_yaw0 = std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0));
+          task.anchor_t0 = ctx.t;
+          if (p_->decision.anchor_stance > 0.5 && p_->decision.hold_through_stance < 0.5) {
+            updateAnchorGoal(ctx, h);
+            task.next_update = ctx.t + p_->decision.update_dt;
+          } else if (p_->decision.freeze_on_touchdown > 0.5 && p_->decision.hold_through_stance < 0.5) {
             // The hand is down: keep the posture that put it there. The primitive's
             // unfinished correction would otherwise drag the planted hand.
             const auto& u = ctx.discrete_u[hi];
@@ -330,6 +439,8 @@ void DecisionLayer::update(const Context& ctx, double dt) {
       case TaskPhase::Holding: {
         const bool onMark = contact.touching && err <= m.radius;
         task.contact_time = onMark ? task.contact_time + dt : 0.0;  // continuous contact
+        task.max_on_time = std::max(task.max_on_time, task.contact_time);
+        if (contact.touching && !onMark && task.max_on_time > 0) task.left_mark = true;
         if (!m.reached && task.contact_time >= p_->decision.touch_time) {
           m.reached = true;
           m.active = false;  // never reached twice
@@ -339,6 +450,10 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         }
         if (task.phase == TaskPhase::Holding && ctx.t >= task.next_update) {
           updateGoal(ctx, h, true);
+          task.next_update = ctx.t + p_->decision.update_dt;
+        } else if (task.phase == TaskPhase::Contact && p_->decision.anchor_stance > 0.5 &&
+                   p_->decision.hold_through_stance < 0.5 && ctx.t >= task.next_update) {
+          updateAnchorGoal(ctx, h);
           task.next_update = ctx.t + p_->decision.update_dt;
         }
         if ((m.reached || release_before_reached) && shouldRelease(ctx, m, h, task)) {

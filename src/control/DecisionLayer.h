@@ -31,6 +31,17 @@ class DecisionLayer {
     double contact_time = 0;
     double next_update = 0;
     bool touched = false;
+    double max_on_time = 0;    // longest unbroken contact on the mark so far
+    bool left_mark = false;    // was on the mark, then in contact outside it
+    Eigen::Vector2d anchor = Eigen::Vector2d::Zero();  // ground point where the hand touched down
+    // Anchored goal's last raw value and its low-passed rate (the lead that cancels the
+    // primitive's lag behind a moving goal).
+    Eigen::Vector3d anchor_goal = Eigen::Vector3d::Zero(), anchor_rate = Eigen::Vector3d::Zero();
+    double anchor_t = -1;
+    // Torso at touchdown: the nominal frame (straight on at the smoothed velocity, the
+    // touchdown's yaw) the planted hand's IK is solved in when decision.anchor_nominal = 1.
+    Eigen::Vector3d anchor_p0 = Eigen::Vector3d::Zero();
+    double anchor_yaw0 = 0, anchor_t0 = 0;
     ArmGoal goal;
   };
   // Everything the rules may look at.
@@ -40,6 +51,7 @@ class DecisionLayer {
     const CpgState* cpg_state = nullptr;
     const Cpg* cpg = nullptr;
     std::array<std::array<double, 3>, 2> discrete_u{};  // arms' discrete outputs (flex, abd, elbow)
+    std::array<std::array<double, 3>, 2> rhythmic{};    // arms' rhythmic targets now (flex, abd, elbow)
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
@@ -109,6 +121,12 @@ class DecisionLayer {
  private:
   void startReach(const Context& ctx, Hand h, int markIndex, const std::string& detail);
   void updateGoal(const Context& ctx, Hand h, bool holding);
+  // Planted hand: the goal that keeps it on its touchdown point from the current torso pose.
+  void updateAnchorGoal(const Context& ctx, Hand h);
+  // For the miss reason: the closest the hand's predicted natural landing came to m.
+  void trackClosestLanding(const Context& ctx, Mark& m, Hand h);
+  // Marks left behind unreached: "missed" event with the reason.
+  void updatePassedMarks(const Context& ctx);
   void release(const Context& ctx, Hand h, const char* why);
   void emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, double err = 0, std::string detail = {});
 

@@ -1,5 +1,6 @@
 #pragma once
 // A mark on the ground to put a hand on, and what became of it.
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -12,6 +13,7 @@ struct Mark {
   double x = 0, y = 0;          // ground frame, m
   double radius = 0.03;         // m: contact within it counts as on the mark
   std::optional<Hand> hand;     // forced hand, or the closest one
+  std::optional<Hand> planned_hand;  // the step planner's choice when the mark names none
 
   // Outcome.
   bool active = true;           // false once reached (never reached twice) or removed
@@ -20,10 +22,44 @@ struct Mark {
   std::optional<double> reach_start_s, touchdown_s, error_m, reached_s;
   int attempts = 0;
   int unsafe_skips = 0;         // swings in which the safety check refused the reach
+  // Why it is not reached (summary.json `reason`): set by the decision layer when a reach
+  // ends without it or the robot passes it; explainMiss() words the rest.
+  std::string miss;
+  double closest_landing_m = -1;  // closest the chosen hand's predicted natural landing came (< 0: never judged)
+  bool ik_reachable_at_closest = false;
+  double last_margin_m = 0;       // support margin of the last safety refusal
+  bool passed = false;            // left behind both hands unreached ("missed" event)
 };
 
+// One line saying why mark m was not reached ("" when it was): what the decision layer
+// recorded when a reach ended or the mark was passed, else what it saw of the mark.
+inline std::string explainMiss(const Mark& m, double reach_distance) {
+  if (m.reached) return {};
+  if (!m.miss.empty()) return m.miss;
+  char text[200];
+  if (m.reach_start_s) return "reach in progress when the run ended";
+  if (m.unsafe_skips > 0) {
+    std::snprintf(text, sizeof text, "refused by the safety check in %d swing(s) (support margin %.3f m)",
+                  m.unsafe_skips, m.last_margin_m);
+    return text;
+  }
+  if (m.closest_landing_m < 0) return "never judged: no reach window of its hand while it was ahead";
+  if (m.closest_landing_m > reach_distance) {
+    std::snprintf(text, sizeof text, "%sout of reach by %.3f m: the natural landing came no closer than %.3f m (reach_distance %.3f m)",
+                  m.closest_landing_m > 2.5 * reach_distance ? "never near the path: " : "",
+                  m.closest_landing_m - reach_distance, m.closest_landing_m, reach_distance);
+    return text;
+  }
+  if (!m.ik_reachable_at_closest) {
+    std::snprintf(text, sizeof text, "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing",
+                  m.closest_landing_m);
+    return text;
+  }
+  return "not taken (a rule declined it)";
+}
+
 struct ReachEvent {
-  enum class Kind { ReachStart, Touchdown, Reached, Released, SkippedUnsafe, Aborted };
+  enum class Kind { ReachStart, Touchdown, Reached, Released, SkippedUnsafe, Missed, Aborted };
   Kind kind;
   double t = 0;
   std::string mark;
@@ -39,6 +75,7 @@ inline const char* toString(ReachEvent::Kind k) {
     case ReachEvent::Kind::Reached: return "reached";
     case ReachEvent::Kind::Released: return "released";
     case ReachEvent::Kind::SkippedUnsafe: return "skipped_unsafe";
+    case ReachEvent::Kind::Missed: return "missed";
     default: return "aborted";
   }
 }

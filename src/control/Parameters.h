@@ -48,11 +48,25 @@ struct DiscreteParams {
 struct DecisionParams {
   double reach_window_start = 0.15;  // swing progress (0..1) before which no reach starts
   double reach_window_end = 0.85;    // ... and after which it is too late this swing
-  double touch_time = 0.5;           // s of continuous contact within the radius = reached
+  // s of continuous contact within the radius = reached. The paper's 0.5 s was "half of"
+  // the phase its hand was down; here a hand is down 0.70 s of a 1.024 s cycle
+  // (crawl_only.lua, every stance after 3 s), so half of it is 0.35 s. 0.5 s left a hand
+  // planted 0.49 s behind its natural landing unreached.
+  double touch_time = 0.35;
   double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
-  double press_depth = 0.005;        // m: when holding, IK aims the hand this far below the surface
+  // m: a held or planted hand is aimed this far below the surface (0.005 m: 12 of 50
+  // marks within 3 cm of a natural landing had the hand within 1 cm of its touchdown point
+  // until lift-off, median 1.35 cm; 0.01 m: 12 of 50, median 1.19 cm, all 50 reached)
+  double press_depth = 0.01;
   double aim_at_ground = 0;          // 1: IK aims at the mark on the ground, 0: at the natural landing height
   double freeze_on_touchdown = 1;    // 1: at touchdown the discrete goal becomes its current output
+  // 1: from touchdown to the start of swing the arm's IK keeps the hand on its touchdown
+  // point from the measured torso pose (the frozen goal of freeze_on_touchdown let a right
+  // hand 1.5 cm off its landing slide 7.6 cm as its load fell); the goal is released at
+  // swing. 0: freeze_on_touchdown, released after the touch time.
+  double anchor_stance = 1;
+  double anchor_nominal = 1;         // 1: that IK uses the torso going straight on from touchdown; 0: the measured torso
+  double anchor_lead = 1;            // fraction of the primitive's lag (4/gamma x rate) the anchored goal leads by
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   double update_dt = 0.005;          // s between IK goal updates
   double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
@@ -68,11 +82,36 @@ struct DecisionParams {
   double safety_margin = -0.06;      // m
 };
 
+// Heading hold (control/HeadingControl.h): a left/right asymmetry of the legs' stride.
+struct HeadingParams {
+  // 1: steer to `target` always; 0: only while the run has marks (a plain crawl's joint
+  // targets then stay the purely rhythmic ones, bit for bit).
+  double hold = 0;
+  double target = 0;           // deg, relative to the heading at t = 0 (> 0: left)
+  double gain = 1.0;           // steer per rad of heading error
+  double max_steer = 0.3;      // bound on the stride asymmetry (fraction of the amplitude)
+  double max_steer_rate = 1.0; // 1/s: how fast the asymmetry may change
+  double filter_time = 0.5;    // s: low-pass of the measured heading (half a gait cycle)
+};
+
+// Gait adaptation before a mark (control/StepPlanner.h).
+struct PlannerParams {
+  // 1: shorten the strides before a mark so a natural landing meets it. Off by default:
+  // on single_mark.lua it took the mark one step later than the plain gait would have.
+  double enabled = 0;
+  double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
+  double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, REFERENCE.md §3)
+  double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
+  double max_rate = 0.5;     // 1/s: fastest change of that factor
+};
+
 struct ControllerParams {
   CpgParams cpg;
   GaitParams gait;
   DiscreteParams discrete;
   DecisionParams decision;
+  HeadingParams heading;
+  PlannerParams planner;
 };
 
 }  // namespace crawlsim

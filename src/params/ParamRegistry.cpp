@@ -34,6 +34,9 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "reach_distance", "m", 0, 0.5, "max distance from the natural landing to a reachable mark", CRAWLSIM_REF(decision.reach_distance)},
       {"decision", "press_depth", "m", 0, 0.03, "IK aims the hand this far below the ground", CRAWLSIM_REF(decision.press_depth)},
       {"decision", "freeze_on_touchdown", "0/1", 0, 1, "1: at touchdown the discrete goal becomes its current output", CRAWLSIM_REF(decision.freeze_on_touchdown), true},
+      {"decision", "anchor_stance", "0/1", 0, 1, "1: from touchdown to swing the arm keeps the hand on its touchdown point (released at swing)", CRAWLSIM_REF(decision.anchor_stance), true},
+      {"decision", "anchor_nominal", "0/1", 0, 1, "1: the planted hand's IK uses the torso going straight on from touchdown; 0: the measured torso", CRAWLSIM_REF(decision.anchor_nominal), true},
+      {"decision", "anchor_lead", "1", 0, 2, "fraction of the discrete primitive's lag the planted hand's goal leads by", CRAWLSIM_REF(decision.anchor_lead)},
       {"decision", "aim_at_ground", "0/1", 0, 1, "1: IK aims at the mark on the ground; 0: at the natural landing height", CRAWLSIM_REF(decision.aim_at_ground), true},
       {"decision", "reach_slack", "m", 0, 0.1, "targets this far beyond the arm's reach are aimed at full reach", CRAWLSIM_REF(decision.reach_slack)},
       {"decision", "safety_check", "0/1", 0, 1, "1: skip reaches whose predicted support polygon would not hold the centre of mass", CRAWLSIM_REF(decision.safety_check), true},
@@ -42,13 +45,24 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "landing_calibration", "0/1", 0, 1, "1 corrects IK aims by the landing error of natural steps", CRAWLSIM_REF(decision.landing_calibration), true},
       {"decision", "calibration_gain", "1", 0, 1, "weight of the newest natural step in the landing correction", CRAWLSIM_REF(decision.calibration_gain)},
       {"decision", "hold_through_stance", "0/1", 0, 1, "1 keeps the hand on the mark through stance (Fig. 9)", CRAWLSIM_REF(decision.hold_through_stance), true},
+      {"heading", "hold", "0/1", 0, 1, "1: always steer to heading.target; 0: only while the run has marks", CRAWLSIM_REF(heading.hold), true},
+      {"heading", "target", "deg", -180, 180, "heading to hold, relative to the start (> 0: left)", CRAWLSIM_REF(heading.target)},
+      {"heading", "gain", "1/rad", 0, 10, "stride asymmetry per rad of heading error", CRAWLSIM_REF(heading.gain)},
+      {"heading", "max_steer", "1", 0, 0.6, "bound on the legs' left/right stride asymmetry (fraction of the amplitude)", CRAWLSIM_REF(heading.max_steer)},
+      {"heading", "max_steer_rate", "1/s", 0.01, 20, "how fast the stride asymmetry may change", CRAWLSIM_REF(heading.max_steer_rate)},
+      {"heading", "filter_time", "s", 0.01, 5, "low-pass of the measured heading (the trot wobbles it within a cycle)", CRAWLSIM_REF(heading.filter_time)},
+      {"planner", "enabled", "0/1", 0, 1, "1: shorten the strides before a mark so the chosen hand's natural landing meets it", CRAWLSIM_REF(planner.enabled), true},
+      {"planner", "horizon", "m", 0, 5, "distance ahead of the torso from which a mark is planned for", CRAWLSIM_REF(planner.horizon)},
+      {"planner", "min_scale", "1", 0.3, 1, "lowest factor the planner puts on cpg.mu", CRAWLSIM_REF(planner.min_scale)},
+      {"planner", "forward_reach", "m", -0.1, 0.1, "how far beyond a natural landing the reach is left to correct", CRAWLSIM_REF(planner.forward_reach)},
+      {"planner", "max_rate", "1/s", 0.01, 10, "fastest change of the factor on cpg.mu", CRAWLSIM_REF(planner.max_rate)},
   };
   return specs;
 }
 
 #undef CRAWLSIM_REF
 
-std::vector<std::string> paramGroups() { return {"cpg", "gait", "discrete", "decision"}; }
+std::vector<std::string> paramGroups() { return {"cpg", "gait", "discrete", "decision", "heading", "planner"}; }
 
 const ParamSpec* findParam(std::string_view group, std::string_view name) {
   for (const auto& s : paramRegistry())

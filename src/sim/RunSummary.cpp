@@ -31,6 +31,12 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
   ordered_json tds = ordered_json::array();
   for (const auto& td : m.touchdowns()) tds.push_back({{"limb", td.limb}, {"t", td.t}, {"x", td.x}, {"y", td.y}});
   j["touchdowns"] = tds;
+  // CONTRACT.md: every mark not reached says why.
+  auto missReason = [&](const Mark& mk) {
+    std::string r = explainMiss(mk, sim.controller().params().decision.reach_distance);
+    if (m.fell() && !mk.passed && mk.miss.empty()) r = "the robot fell first (" + r + ")";
+    return r;
+  };
   ordered_json marks = ordered_json::array();
   for (const auto& mk : sim.controller().decision().marks()) {
     auto opt = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
@@ -43,7 +49,8 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
                      {"touchdown_s", opt(mk.touchdown_s)},
                      {"error_m", opt(mk.error_m)},
                      {"reached_s", opt(mk.reached_s)},
-                     {"attempts", mk.attempts}, {"unsafe_skips", mk.unsafe_skips}});
+                     {"attempts", mk.attempts}, {"unsafe_skips", mk.unsafe_skips},
+                     {"reason", mk.reached ? ordered_json(nullptr) : ordered_json(missReason(mk))}});
   }
   j["marks"] = marks;
   ordered_json ex = ordered_json::array();

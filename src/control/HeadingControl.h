@@ -1,0 +1,65 @@
+#pragma once
+// Holds the crawl's heading (issue 12): a reach turns the robot, and nothing in eqs. 1-4
+// turns it back. The mechanism is a left/right asymmetry of the legs' stride: the hip
+// flexion amplitude of one side is raised and the other's lowered by `steer` (the CPG and
+// the arms are untouched, so the hand-placement predictions stay those of the rhythm).
+// Header-only (no build-file change).
+#include <algorithm>
+#include <cmath>
+
+#include "control/Parameters.h"
+
+namespace crawlsim {
+
+class HeadingControl {
+ public:
+  explicit HeadingControl(const HeadingParams* p) : p_(p) {}
+
+  // Back to the start: the first yaw given to update() is the heading 0 that
+  // heading.target is relative to.
+  void reset();
+  // Advances by dt with the torso's current yaw (rad). engaged = false keeps steer at 0
+  // exactly (the measured heading is still filtered).
+  void update(double yaw, double dt, bool engaged);
+
+  // Fraction added to the right hip's flexion amplitude and taken off the left's
+  // (> 0 turns left). Exactly 0 while not engaged.
+  double getSteer() const { return steer_; }
+  // Heading relative to the start (rad, unwrapped, low-passed over half a cycle).
+  double getFilteredHeading() const { return yaw_filt_; }
+  double getHeading() const { return yaw_rel_; }
+
+ private:
+  const HeadingParams* p_;
+  double yaw0_ = 0, yaw_rel_ = 0, yaw_filt_ = 0, steer_ = 0;
+  bool started_ = false;
+};
+
+inline void HeadingControl::reset() {
+  yaw0_ = yaw_rel_ = yaw_filt_ = steer_ = 0;
+  started_ = false;
+}
+
+inline void HeadingControl::update(double yaw, double dt, bool engaged) {
+  if (!started_) yaw0_ = yaw, started_ = true;
+  // Unwrap against the last reading: a heading can turn past +-180 deg.
+  double rel = yaw - yaw0_;
+  rel += 2 * M_PI * std::round((yaw_rel_ - rel) / (2 * M_PI));
+  yaw_rel_ = rel;
+  // The trot wobbles the torso's yaw within each cycle; a first-order filter over
+  // heading.filter_time keeps the steer from chasing the wobble.
+  yaw_filt_ += (yaw_rel_ - yaw_filt_) * std::min(1.0, dt / std::max(p_->filter_time, 1e-6));
+  if (!engaged) {
+    steer_ = 0;
+    return;
+  }
+  const double target = p_->target * M_PI / 180.0;
+  double err = target - yaw_filt_;
+  err -= 2 * M_PI * std::round(err / (2 * M_PI));
+  const double want = std::clamp(p_->gain * err, -p_->max_steer, p_->max_steer);
+  // Rate-limited: the stride asymmetry changes smoothly (no step in the joint targets).
+  const double maxStep = p_->max_steer_rate * dt;
+  steer_ += std::clamp(want - steer_, -maxStep, maxStep);
+}
+
+}  // namespace crawlsim
