@@ -68,6 +68,11 @@ TEST(Controller, NoMarkTargetIsPurelyRhythmic) {
         ADD_FAILURE() << "t=" << sim.getTime() << " " << kJointNames[j] << ": discrete " << c.getDiscrete(j);
     }
     for (int h = 0; h < 2; ++h) EXPECT_FALSE(c.decision().getGoal(static_cast<Hand>(h)).active);
+    // The heading hold and the step planner are idle without marks: no stride asymmetry,
+    // mu as set (issue 12: with no mark the joint targets are the rhythmic ones).
+    EXPECT_EQ(c.heading().getSteer(), 0.0);
+    EXPECT_EQ(c.planner().getMuScale(), 1.0);
+    EXPECT_EQ(bits(c.getCpg().params().mu), bits(params.cpg.mu));
   }
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(nonzero, 0);
@@ -258,6 +263,38 @@ TEST(Controller, OnlineMuChangeIsSmooth) {
     EXPECT_NEAR(late[i].amplitude(), params.gait.arm_scale * reference, 0.01 * reference) << kJointNames[flex[i]];
     EXPECT_GT(late[i].amplitude(), 0.05) << kJointNames[flex[i]] << ": the gait stopped";
   }
+}
+
+// Every mark not reached says why (issue 12, CONTRACT.md `reason`) and gets a "missed"
+// event once both hands have passed it: a mark 0.5 m to the side of the path is never
+// within decision.reach_distance of a natural landing.
+TEST(Controller, MissedMarkHasAReasonAndAnEvent) {
+  ControllerParams params;
+  Simulation sim(defaultModel(), &params, PhysicsOptions{});
+  sim.initialize();
+  Mark far;
+  far.id = "far";
+  far.x = 1.0;
+  far.y = 0.7;
+  far.hand = Hand::Left;
+  sim.controller().decision().addMark(far);
+  std::vector<ReachEvent> events;
+  const long n = stepsFor(sim, 6.0);
+  for (long k = 0; k < n; ++k) {
+    sim.step();
+    for (auto& e : sim.controller().decision().takeEvents()) events.push_back(e);
+  }
+  const Mark& m = sim.controller().decision().marks()[0];
+  EXPECT_FALSE(m.reached);
+  EXPECT_TRUE(m.passed);
+  const std::string reason = explainMiss(m, params.decision.reach_distance);
+  std::printf("[ measured ] reason: %s\n", reason.c_str());
+  EXPECT_NE(reason.find("out of reach by"), std::string::npos) << reason;
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ReachEvent::Kind::Missed);
+  EXPECT_EQ(events[0].detail, reason);
+  // The torso passed 1.0 m: the mark was judged (its natural landing distance recorded).
+  EXPECT_GT(m.closest_landing_m, params.decision.reach_distance);
 }
 
 }  // namespace

@@ -29,4 +29,34 @@ function helpers.mark_near_landing(p, touchdowns)
   error("no natural landing of the " .. p.hand .. " hand after " .. after .. " s")
 end
 
+-- A seeded random course of stepping stones (issue 12), all laid at once: n marks (8 by
+-- default) for alternating hands, the first at start_x, each next one gap_min..gap_max
+-- further along x, each up to `side` either side of its hand's natural track (left_y,
+-- right_y: where the plain crawl puts that hand). The course has its own generator (a
+-- 32-bit linear congruential one), so the same seed lays the same course whatever else
+-- the scenario draws. Returns the marks as { id, x, y, hand } in course order.
+function helpers.course(o)
+  o = o or {}
+  local seed = o.seed or 1
+  local n = o.n or 8
+  local x = o.start_x or 1.442
+  local track = { left = o.left_y or 0.204, right = o.right_y or -0.075 }
+  local gap_min, gap_max, side = o.gap_min or 0.30, o.gap_max or 0.55, o.side or 0.06
+  local hand = o.first or "left"
+  local state = (seed * 2654435761 + 12345) % 4294967296
+  local function uniform(lo, hi)   -- Numerical Recipes' LCG constants
+    state = (1664525 * state + 1013904223) % 4294967296
+    return lo + (hi - lo) * state / 4294967296
+  end
+  local marks = {}
+  for i = 1, n do
+    local m = { id = "stone" .. i, x = x, y = track[hand] + uniform(-side, side), hand = hand }
+    mark{ id = m.id, x = m.x, y = m.y, hand = m.hand }
+    marks[#marks + 1] = m
+    x = x + uniform(gap_min, gap_max)
+    hand = (hand == "left") and "right" or "left"
+  end
+  return marks
+end
+
 return helpers

@@ -1,0 +1,19 @@
+-- Stepping stones (issue 12): a seeded random course of 8 marks for alternating hands,
+-- 0.30-0.55 m apart along the way, up to 6 cm either side of each hand's natural track
+-- (crawl_only.lua's fifth landings: left y = 0.204 m, right y = -0.075 m), all laid at
+-- the start. summary.json says for each mark not reached why (`reason`).
+local helpers = require "helpers"   -- scenarios/lib/helpers.lua
+
+scenario{ name = "stepping_stones", duration = 20.0, seed = 1 }
+local stones = helpers.course{ seed = 1 }
+
+local reached = 0
+on("reached", function() reached = reached + 1 end)
+
+expect.no_fall()
+expect.that("the course was laid: 8 marks, alternating hands", function()
+  if #stones ~= 8 then return false end
+  for i = 2, #stones do if stones[i].hand == stones[i - 1].hand then return false end end
+  print(string.format("stepping_stones: %d of %d marks reached", reached, #stones))
+  return true
+end)
