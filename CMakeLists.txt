@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
 project(crawlsim VERSION 0.1.0 LANGUAGES CXX)
 
-# Simbody 3.7's headers do not compile as C++20 with GCC 12 (SIMBODY_NOTES.md).
+# Simbody 3.7's headers do not compile as C++20 with GCC 12 (measured: errors in its
+# SimTKcommon headers), so the project stays on C++17.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

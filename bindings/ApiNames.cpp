@@ -11,7 +11,7 @@ const std::vector<ApiName>& apiNames() {
       {"remove_mark", "remove_mark(id) -> boolean", "makes a mark inactive"},
       {"at", "at(t, fn)", "fn() once when simulated time reaches t (s)"},
       {"every", "every(dt, fn)", "fn() every dt seconds from now"},
-      {"on", "on(event, fn)", "fn(...) at each event: stance, swing, reach_start, touchdown, reached, released, skipped_unsafe, fall"},
+      {"on", "on(event, fn)", "fn(...) at each event: stance, swing, reach_start, touchdown, reached, released, skipped_unsafe, missed, fall"},
       {"cpg", "cpg.NAME [= value]", "the rhythmic primitive's live parameters (eqs. 1-4)"},
       {"gait", "gait.NAME [= value]", "how the oscillators drive the joints and lift the hands"},
       {"discrete", "discrete.NAME [= value]", "the discrete primitive's live parameters (eq. 5)"},

@@ -742,7 +742,7 @@ std::optional<bool> popBoolResult(lua_State* L, double t, const char* rule) {
 
 const std::vector<std::string>& ScenarioApi::eventNames() {
   static const std::vector<std::string> names = {"stance",  "swing",   "reach_start", "touchdown",
-                                                 "reached", "released", "skipped_unsafe", "fall"};
+                                                 "reached", "released", "skipped_unsafe", "missed", "fall"};
   return names;
 }
 

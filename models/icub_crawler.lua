@@ -1,10 +1,10 @@
--- iCub-like crawler: the numbers of REFERENCE.md §2, "Webots crawling model" column,
+-- iCub-like crawler: the numbers of the iCub Webots crawling model (EPFL),
 -- unless a comment says otherwise. Units: kg, m, degrees (fields *_deg), N·m, N/m, s.
 -- Sources:
 --   [W] iCub software repository, src/crawling/Webots/worlds/iCubCrawling.wbt (2010) and
---       its servo configuration files, as restated in REFERENCE.md §2.
---   [U] iCub kinematics library / legacy v1 URDF (CC BY-SA 4.0), REFERENCE.md §2.
---   [E] EPFL crawling code for the real iCub (2009-2010), REFERENCE.md §2, as a guide.
+--       its servo configuration files.
+--   [U] iCub kinematics library / legacy v1 URDF (CC BY-SA 4.0), shipped in models/icub/.
+--   [E] EPFL crawling code for the real iCub (2009-2010), as a guide.
 --   [C] crawlsim's own choice; the comment says why.
 -- Frames: the torso frame has x toward the head, y to the robot's left, z toward its back
 -- (so when crawling prone, z points up). Joint angles use anatomical signs: flexion and

@@ -1,4 +1,4 @@
-// Oracle tests of the arm kinematics (REFERENCE.md §1.3): IK against FK over the
+// Oracle tests of the arm kinematics (the paper's arm: shoulder flexion, abduction, elbow): IK against FK over the
 // workspace, unreachable targets, the Jacobian against finite differences, and FK against
 // the Simbody multibody model.
 #include <gtest/gtest.h>

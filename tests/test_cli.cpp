@@ -1,4 +1,4 @@
-// The command line contract (CONTRACT.md): exit codes, messages that name the file and
+// The command line contract (names and codes scripts outside rely on): exit codes, messages that name the file and
 // line or the field, logs kept on failure, determinism.
 #include <gtest/gtest.h>
 

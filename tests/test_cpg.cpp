@@ -1,4 +1,4 @@
-// Oracle tests of the rhythmic primitive (eqs. 1-4, REFERENCE.md §1.1) with the default
+// Oracle tests of the rhythmic primitive (eqs. 1-4) with the default
 // CpgParams: gait timing, phase locking, swing invariance, amplitude, phase, prediction.
 #include <gtest/gtest.h>
 
@@ -165,9 +165,9 @@ TEST(Cpg, TrotTimingFromTrotStart) {
     EXPECT_LT(tm[i].period_spread, kH) << kLimbNames[i];
   }
   for (int i = 1; i < kNumLimbs; ++i) EXPECT_NEAR(tm[i].period, tm[0].period, 1e-4) << kLimbNames[i];
-  // Half-cycle estimate pi/sqrt(k_stance) + pi/sqrt(k_swing) (REFERENCE.md §1.1); the
+  // Half-cycle estimate pi/sqrt(k_stance) + pi/sqrt(k_swing) ; the
   // contralateral slow-down only lengthens the stance. (Measured 1.024 s for the defaults,
-  // REFERENCE.md reports 1.02 s.)
+  // the reference estimate is 1.02 s.)
   const double estimate = M_PI / std::sqrt(p.k_stance) + M_PI / std::sqrt(p.k_swing);
   EXPECT_GT(tm[0].period, estimate);
   EXPECT_LT(tm[0].period, 1.2 * estimate);
@@ -220,9 +220,9 @@ static int countUnlocked(const CpgParams& p, double cycles, bool expectAll) {
   return failures;
 }
 
-// The defaults (c1 = c2 = 1, REFERENCE.md's starting point) give the most regular robot
+// The defaults (c1 = c2 = 1, the published starting point) give the most regular robot
 // gait (stride s.d. 0.2 mm over 15 s) but lock 18 of 20 random starts within 3 cycles,
-// all within 6: REFERENCE.md's 3-cycle target is missed by two slow starts.
+// all within 6: the 3-cycle target is missed by two slow starts.
 TEST(Cpg, PhaseLockingDefaultsAllWithinSixCyclesMostWithinThree) {
   const CpgParams p;
   EXPECT_EQ(countUnlocked(p, 6, true), 0);

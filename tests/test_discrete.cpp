@@ -1,4 +1,4 @@
-// Oracle tests of the discrete primitive (eq. 5, REFERENCE.md §1.2).
+// Oracle tests of the discrete primitive (eq. 5).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,7 +17,7 @@ using crawlsim::DiscreteState;
 
 namespace {
 
-// REFERENCE.md §1.2: u(t) = g + (u0 - g + (v0 + gamma/2 (u0 - g)) t) exp(-gamma t / 2).
+// Closed form of eq. 5 with g held: u(t) = g + (u0 - g + (v0 + gamma/2 (u0 - g)) t) exp(-gamma t / 2).
 double closedFormU(double u0, double v0, double g, double gamma, double t) {
   return g + (u0 - g + (v0 + gamma / 2 * (u0 - g)) * t) * std::exp(-gamma * t / 2);
 }

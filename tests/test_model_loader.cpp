@@ -222,7 +222,7 @@ TEST(ModelLoader, DefaultModelLoads) {
       EXPECT_DOUBLE_EQ(js.kd, fieldNumber(text, "joints." + kind + ".kd")) << kind;
     }
   }
-  EXPECT_NEAR(m.joint(Limb::LeftArm, LimbJoint::Flex).min, -9.7 * deg, 1e-12);  // REFERENCE.md §2
+  EXPECT_NEAR(m.joint(Limb::LeftArm, LimbJoint::Flex).min, -9.7 * deg, 1e-12);  // the Webots model's shoulder range
   EXPECT_NO_THROW(validateRobotModel(m));
 }
 

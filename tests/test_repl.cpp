@@ -1,4 +1,4 @@
-// `crawlsim repl` driven through a pipe (CONTRACT.md: non-terminal stdin runs statements
+// `crawlsim repl` driven through a pipe (the contract: non-terminal stdin runs statements
 // line by line, prints results and errors, never paces to real time, exits 0 at the end).
 #include <gtest/gtest.h>
 

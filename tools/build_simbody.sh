@@ -5,7 +5,7 @@
 #   tools/build_simbody.sh --prefix   print the cache prefix and exit
 #
 # Why: Debian's libsimbody-dev is built with Simbody's internal asserts on, which makes the
-# dynamics about 2x slower (SIMBODY_NOTES.md, bench/RESULTS.md); same source, same results.
+# dynamics about 2x slower (measured: bench/RESULTS.md); same source, same results.
 # The cache lives outside the checkout so every clone on the machine shares it:
 #   $CRAWLSIM_SIMBODY_PREFIX, else /opt/crawlsim/simbody-3.7-release (root),
 #   else ~/.cache/crawlsim/simbody-3.7-release.

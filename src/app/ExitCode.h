@@ -1,5 +1,5 @@
 #pragma once
-// The exit status of every command (CONTRACT.md; README "Running").
+// The exit status of every command (README "Running"; scripts outside rely on these).
 namespace crawlsim {
 
 enum ExitCode : int {

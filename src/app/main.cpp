@@ -1,4 +1,4 @@
-// crawlsim: one executable, subcommands per CONTRACT.md.
+// crawlsim: one executable, one subcommand per use (run, repl, sweep, snapshot, ...).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>

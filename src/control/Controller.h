@@ -6,6 +6,8 @@
 #include "control/Cpg.h"
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
+#include "control/HeadingControl.h"
+#include "control/StepPlanner.h"
 #include "control/Parameters.h"
 #include "model/RobotModel.h"
 #include "model/RobotSensors.h"
@@ -15,6 +17,9 @@ namespace crawlsim {
 class Controller {
  public:
   Controller(const RobotModel& model, ControllerParams* params);
+  // Copies (run snapshots) keep their CPG on their own cpg_params_, not the original's.
+  Controller(const Controller& other);
+  Controller& operator=(const Controller& other);
 
   void reset(const CpgState& start);
   // Integrates the primitives from t to t + h, then runs the decision layer on the
@@ -33,6 +38,8 @@ class Controller {
   const DiscretePrimitive& getDiscretePrimitive(Hand h, LimbJoint j) const {
     return discrete_[static_cast<int>(h)][static_cast<int>(j)];
   }
+  const HeadingControl& heading() const { return heading_; }
+  const StepPlanner& planner() const { return planner_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }
   const ControllerParams& params() const { return *params_; }
@@ -40,13 +47,18 @@ class Controller {
 
  private:
   void calcCommand(double h);
+  void refreshCpgParams();
 
   const RobotModel* model_;  // a pointer, not a reference: the controller is copy-assignable (run snapshots)
   ControllerParams* params_;
+  // What the oscillators run on: params_->cpg with the step planner's factor on mu.
+  CpgParams cpg_params_;
   Cpg cpg_;
   CpgState cpg_state_{};
   std::array<std::array<DiscretePrimitive, kJointsPerLimb>, 2> discrete_{};
   DecisionLayer decision_;
+  HeadingControl heading_;
+  StepPlanner planner_;
   JointCommand command_{};
   double t_ = 0;
 };

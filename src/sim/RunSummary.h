@@ -1,5 +1,5 @@
 #pragma once
-// summary.json: the keys of CONTRACT.md, written at the end of every run that got past
+// summary.json: the keys scripts outside the repository rely on (never renamed), written at the end of every run that got past
 // loading (also after exit 1 or 3).
 #include <optional>
 #include <string>

@@ -4,7 +4,7 @@
 // discs on the ground (reached ones green) and a camera that follows the torso.
 // Simbody stays behind the pimpl. With no X display (DISPLAY unset or empty) it prints one
 // line, "crawlsim: no display; running headless", and does nothing: the visualizer would
-// abort the process (SIMBODY_NOTES.md). The viewer process is shut down in the destructor.
+// abort the process (Simbody 3.7's Visualizer throws from its listener thread). The viewer process is shut down in the destructor.
 #include <memory>
 #include <string>
 
