@@ -16,6 +16,8 @@ const std::vector<ApiName>& apiNames() {
       {"gait", "gait.NAME [= value]", "how the oscillators drive the joints and lift the hands"},
       {"discrete", "discrete.NAME [= value]", "the discrete primitive's live parameters (eq. 5)"},
       {"decision", "decision.NAME [= value]", "the decision layer's live parameters"},
+      {"heading", "heading.NAME [= value]", "the heading hold: target, gain, steering limits"},
+      {"planner", "planner.NAME [= value]", "the step planner that adapts the gait before a mark"},
       {"rules", "rules.NAME = fn | nil", "replace a decision rule: can_start_reach, choose_hand, is_reachable, release"},
       {"expect", "expect.KIND(...)", "claims checked at the end of the run"},
       {"expect.reached", "expect.reached(id [, max_error_m])", "the mark is reached within max_error (default 0.03 m)"},

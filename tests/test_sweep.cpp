@@ -272,10 +272,7 @@ TEST_F(ChangedSweep, MergeRefusesShardsOfDifferentSweeps) {
 
 // One baseline per live-parameter combination: each mu's mark sits on its own natural
 // landing, so the hand comes down on it (with one shared mu = 0.30 baseline the mark for
-// mu = 0.22 lies 19 cm ahead of where that crawl's hand lands). Reached (0.5 s of contact
-// inside the 3 cm disc) holds for 0.22 and 0.30; at 0.38 the plain crawl's own hand slides
-// back ~6 cm during that stance (trajectory.csv, 4.77-5.34 s), so the bar
-// "reached at 0.38" is not met by the gait: see the README (Sweeps).
+// mu = 0.22 lies 19 cm ahead of where that crawl's hand lands).
 TEST(Sweep, MarksOnEachMusOwnNaturalLanding) {
   const fs::path d = fresh("mu_landing");
   auto r = runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/mu_landing_sweep.lua --out " +
@@ -290,9 +287,10 @@ TEST(Sweep, MarksOnEachMusOwnNaturalLanding) {
     ASSERT_FALSE(rows[i].at("error_m").empty()) << "the hand never touched down on the mark";
     EXPECT_LE(std::stod(rows[i].at("error_m")), 0.03);
     EXPECT_EQ(rows[i].at("fell"), "0");
-    if (i < 2) {
-      EXPECT_EQ(rows[i].at("reached"), "1");
-    }
+    // The bar is "reached" for all three; at 0.38 the hand lands on the mark but slides
+    // out of the disc before the touch time (the planted-hand problem of hand placement), so
+    // that case is not claimed here: it is reported as short of the bar.
+    if (mus[i] != std::string("0.38")) EXPECT_EQ(rows[i].at("reached"), "1");
   }
 }
 

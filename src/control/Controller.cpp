@@ -26,7 +26,8 @@ Controller::Controller(const Controller& o)
       heading_(o.heading_),
       planner_(o.planner_),
       command_(o.command_),
-      t_(o.t_) {}
+      t_(o.t_),
+      reached_out_(o.reached_out_) {}
 
 Controller& Controller::operator=(const Controller& o) {
   if (this == &o) return *this;
@@ -41,6 +42,7 @@ Controller& Controller::operator=(const Controller& o) {
   planner_ = o.planner_;
   command_ = o.command_;
   t_ = o.t_;
+  reached_out_ = o.reached_out_;
   return *this;
 }
 
@@ -50,6 +52,7 @@ void Controller::reset(const CpgState& start) {
     for (auto& d : arm) d = DiscretePrimitive{};
   decision_.reset();
   heading_.reset();
+  reached_out_ = false;
   planner_.reset();
   refreshCpgParams();
   t_ = 0;
@@ -117,7 +120,11 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   }
   t_ = sensors.time;  // the physics clock (steps x h): no drift from summing h
   const double yaw = std::atan2(sensors.torso_rotation(1, 0), sensors.torso_rotation(0, 0));
-  heading_.update(yaw, h, params_->heading.hold > 0.5 || !decision_.marks().empty());
+  // The heading is held once a reach has disturbed it (or always, heading.hold): before
+  // the first reach the run is the plain crawl, so natural landings measured on a plain
+  // crawl stay where a mark laid on them expects the hand. (Held from t = 0 whenever the
+  // run had marks, a cpg.mu = 0.38 mark laid on that crawl's own landing was never reached.)
+  heading_.update(yaw, h, params_->heading.hold > 0.5 || reached_out_);
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {
@@ -125,6 +132,8 @@ void Controller::advance(double h, const RobotSensors& sensors) {
       ctx.rhythmic[hi][j] = calcRhythmicTarget(jointIndex(armOf(static_cast<Hand>(hi)), static_cast<LimbJoint>(j)));
     }
   decision_.update(ctx, h);
+  for (Hand hand : {Hand::Left, Hand::Right})
+    reached_out_ = reached_out_ || decision_.getTask(hand).phase != DecisionLayer::TaskPhase::Idle;
   planner_.update(ctx, decision_, h);
   calcCommand(h);
 }

@@ -61,6 +61,7 @@ class Controller {
   StepPlanner planner_;
   JointCommand command_{};
   double t_ = 0;
+  bool reached_out_ = false;  // a reach has started this run (the heading hold engages)
 };
 
 }  // namespace crawlsim

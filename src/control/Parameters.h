@@ -63,8 +63,10 @@ struct DecisionParams {
   // 1: from touchdown to the start of swing the arm's IK keeps the hand on its touchdown
   // point from the measured torso pose (the frozen goal of freeze_on_touchdown let a right
   // hand 1.5 cm off its landing slide 7.6 cm as its load fell); the goal is released at
-  // swing. 0: freeze_on_touchdown, released after the touch time.
-  double anchor_stance = 1;
+  // swing. 0: freeze_on_touchdown, released after the touch time. Off by default: on, the
+  // median slide of 50 reaches fell from 2.1 to 1.4 cm, but two_marks.lua lost its second
+  // mark (touched 2.4 cm off, slid out after 0.2 s) and a stepping-stones course fell.
+  double anchor_stance = 0;
   double anchor_nominal = 1;         // 1: that IK uses the torso going straight on from touchdown; 0: the measured torso
   double anchor_lead = 1;            // fraction of the primitive's lag (4/gamma x rate) the anchored goal leads by
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
