@@ -146,14 +146,45 @@ void* LuaSandbox::allocate(void* ud, void* ptr, std::size_t osize, std::size_t n
 
 void LuaSandbox::countHook(lua_State* L, lua_Debug*) {
   auto& sb = sandboxOf(L);
-  if (sb.interrupt_) {
-    sb.interrupt_ = 0;
-    luaL_error(L, "interrupted");
+  if (sb.stop_ == Stop::None) {
+    const int ran = lua_gethookcount(L);  // instructions since the previous call of this hook
+    if (sb.interrupt_) {
+      sb.stop_ = Stop::Interrupt;
+    } else if ((sb.budget_left_ -= ran) < 0) {
+      sb.stop_ = Stop::Budget;
+    } else {
+      // A thread left at every instruction by an earlier stop goes back to the budget pace.
+      if (ran != kHookEvery) lua_sethook(L, &LuaSandbox::countHook, LUA_MASKCOUNT, kHookEvery);
+      return;
+    }
   }
-  sb.budget_left_ -= kHookEvery;
-  if (sb.budget_left_ < 0)
-    luaL_error(L, "instruction budget exceeded (%I instructions): is there an endless loop?",
-               static_cast<lua_Integer>(sb.limits_.instructions_per_call));
+  // Stopped: this thread (the main one or a coroutine) now raises at every instruction, so
+  // an error caught by a pcall is raised again by the first instruction after it.
+  lua_sethook(L, &LuaSandbox::countHook, LUA_MASKCOUNT, 1);
+  sb.raiseStop(L);
+}
+
+void LuaSandbox::raiseStop(lua_State* L) const {
+  luaL_where(L, 0);  // inside the hook, level 0 is the running Lua function: the loop's line
+  if (stop_ == Stop::Interrupt) lua_pushliteral(L, "interrupted");
+  else lua_pushfstring(L, "instruction budget exceeded (%I instructions): is there an endless loop?",
+                       static_cast<lua_Integer>(limits_.instructions_per_call));
+  lua_concat(L, 2);
+  lua_error(L);
+  std::abort();  // lua_error does not return
+}
+
+// After the outermost protected call: the stop has done its work; the main thread goes
+// back to the budget pace (coroutines do so at their next hook).
+void LuaSandbox::endStop() {
+  if (stop_ == Stop::Interrupt) interrupt_ = 0;
+  stop_ = Stop::None;
+  lua_sethook(L_, &LuaSandbox::countHook, LUA_MASKCOUNT, kHookEvery);
+}
+
+void LuaSandbox::clearInterrupt() {
+  interrupt_ = 0;
+  if (depth_ == 0 && stop_ != Stop::None) endStop();
 }
 
 LuaSandbox::LuaSandbox(SandboxLimits limits, std::uint64_t seed) : limits_(limits) {
@@ -226,6 +257,14 @@ std::optional<std::string> LuaSandbox::callWithHandler(int nargs, int nresults) 
   lua_pushcfunction(L_, messageHandler);
   lua_insert(L_, base);
   armBudget();
+  // The depth is restored whatever leaves lua_pcall; a stop ends with the outermost call.
+  struct Depth {
+    LuaSandbox& sb;
+    explicit Depth(LuaSandbox& s) : sb(s) { ++sb.depth_; }
+    ~Depth() {
+      if (--sb.depth_ == 0 && sb.stop_ != Stop::None) sb.endStop();
+    }
+  } depth(*this);
   int status = lua_pcall(L_, nargs, nresults, base);
   if (status != LUA_OK) {
     std::string msg = lua_tostring(L_, -1) ? lua_tostring(L_, -1) : "(error without message)";

@@ -1,6 +1,7 @@
 #pragma once
 // A Lua 5.4 state with the habits of Redis and nmap: only safe libraries, text chunks
 // only, an instruction budget per call, an allocator with a cap, tracebacks on error.
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -51,9 +52,16 @@ class LuaSandbox {
   // only if the call fails: timers and event handlers run every step.
   void protectedCall(int nargs, int nresults, const char* what, double t);
 
-  // Asynchronous interrupt (Ctrl-C): the running script stops with an error.
+  // Asynchronous interrupt (Ctrl-C; safe in a signal handler): the running script stops
+  // with the error "interrupted". If no script runs, the next one stops at once.
   void requestInterrupt() { interrupt_ = 1; }
-  void clearInterrupt() { interrupt_ = 0; }
+  // Drops a pending interrupt (and a stop, when no protected call is running).
+  void clearInterrupt();
+
+  // Once the budget or an interrupt has fired, every later instruction raises the same
+  // error again, so that no pcall, xpcall or coroutine.resume in the script can swallow
+  // it; the stop lasts until the outermost protected call has returned.
+  bool stopped() const { return stop_ != Stop::None; }
 
   std::size_t memoryInUse() const { return used_; }
   const SandboxLimits& limits() const { return limits_; }
@@ -63,8 +71,11 @@ class LuaSandbox {
 
  private:
   static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
+  enum class Stop { None, Budget, Interrupt };
   static void countHook(lua_State* L, ::lua_Debug* ar);
+  [[noreturn]] void raiseStop(lua_State* L) const;
   void armBudget();
+  void endStop();
   // lua_pcall under the budget with the traceback handler; the error message on failure.
   std::optional<std::string> callWithHandler(int nargs, int nresults);
 
@@ -72,7 +83,9 @@ class LuaSandbox {
   SandboxLimits limits_;
   std::size_t used_ = 0;
   std::int64_t budget_left_ = 0;
-  volatile int interrupt_ = 0;
+  volatile std::sig_atomic_t interrupt_ = 0;
+  Stop stop_ = Stop::None;
+  int depth_ = 0;  // protected calls running (nested ones: callbacks from C++ called by Lua)
   std::string module_dir_;
 };
 

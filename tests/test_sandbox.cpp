@@ -7,11 +7,15 @@
 #include "support/Process.h"
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
@@ -169,4 +173,124 @@ TEST(Sandbox, RequireWithoutLibraryFolderIsRefused) {
   } catch (const LuaError& e) {
     EXPECT_NE(std::string(e.what()).find("no scenario library folder is set"), std::string::npos) << e.what();
   }
+}
+
+// Issue 13: a loop that catches every error. Once the budget or an interrupt has fired,
+// every later instruction raises again, so no pcall, xpcall or coroutine.resume swallows it.
+namespace {
+
+struct Runaway {
+  const char* name;
+  const char* script;  // prints "runaway started" just before the loop
+};
+
+std::string loop(const std::string& body) { return "print('runaway started')\n" + body + "\n"; }
+
+const std::string kPcallLoop = "while true do pcall(function() while true do end end) end";
+
+std::vector<Runaway> runaways() {
+  static const std::string top = "scenario{ name = 'pcall_top', duration = 3 }\n" + loop(kPcallLoop);
+  static const std::string at = "scenario{ name = 'pcall_at', duration = 3 }\n"
+                                "at(1, function()\n" + loop(kPcallLoop) + "end)\n";
+  static const std::string xp = "scenario{ name = 'xpcall_at', duration = 3 }\n"
+                                "at(1, function()\n" +
+                                loop("while true do xpcall(function() while true do end end, function(m) return m end) end") +
+                                "end)\n";
+  static const std::string co = "scenario{ name = 'resume_top', duration = 3 }\n" +
+                                loop("while true do coroutine.resume(coroutine.create(function() while true do end end)) end");
+  // A coroutine made before the budget fires, with the pcall loop inside it.
+  static const std::string inner = "scenario{ name = 'inner_co', duration = 3 }\n"
+                                   "local co = coroutine.wrap(function()\n" + loop(kPcallLoop) + "end)\n"
+                                   "while true do pcall(co) end\n";
+  return {{"pcall_top", top.c_str()}, {"pcall_at", at.c_str()}, {"xpcall_at", xp.c_str()},
+          {"resume_top", co.c_str()}, {"inner_coroutine", inner.c_str()}};
+}
+
+fs::path runawayDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("crawlsim_runaway_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+crawlsim::test::ChildProcess startRun(const fs::path& dir, const std::string& name, const std::string& script) {
+  std::ofstream(dir / (name + ".lua")) << script;
+  return crawlsim::test::ChildProcess(
+      {CRAWLSIM_EXE, "run", (dir / (name + ".lua")).string(), "--quiet", "--out", (dir / "out").string()});
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+TEST(SandboxRunaway, ErrorCatchingLoopsEndWithTheBudgetErrorWithin30s) {
+  for (const auto& r : runaways()) {
+    SCOPED_TRACE(r.name);
+    const fs::path dir = runawayDir(r.name);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto child = startRun(dir, r.name, r.script);
+    ASSERT_TRUE(child.started());
+    const auto code = child.waitExit(30.0);
+    ASSERT_TRUE(code.has_value()) << "still running after 30 s:\n" << child.output();
+    EXPECT_EQ(*code, 2) << child.output();
+    EXPECT_LT(secondsSince(t0), 30.0);
+    EXPECT_NE(child.output().find("instruction budget exceeded (200000000 instructions)"), std::string::npos)
+        << child.output();
+  }
+}
+
+// Ctrl-C during both runaway forms: exit 130 within 1 s of the signal; the at() form keeps
+// its logs (the top-level one stops before any log is opened). `while true do end` spends
+// the 200 M budget in about 0.2 s, sooner than a signal can be aimed, so the inner loop here
+// calls string.rep: the same error-catching loops, but the interrupt is what stops them.
+TEST(SandboxRunaway, SigintEndsErrorCatchingLoopsWithin1s) {
+  const std::string slow = "while true do pcall(function() while true do string.rep('x', 1000) end end) end";
+  const std::string top = "scenario{ name = 'pcall_top', duration = 3 }\n" + loop(slow);
+  const std::string at = "scenario{ name = 'pcall_at', duration = 3 }\nat(1, function()\n" + loop(slow) + "end)\n";
+  for (const auto& r : {Runaway{"pcall_top", top.c_str()}, Runaway{"pcall_at", at.c_str()}}) {
+    SCOPED_TRACE(r.name);
+    const fs::path dir = runawayDir(std::string("sigint_") + r.name);
+    auto child = startRun(dir, r.name, r.script);
+    ASSERT_TRUE(child.started());
+    ASSERT_TRUE(child.waitForOutput("runaway started", 30.0)) << child.output();
+    child.signal(SIGINT);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto code = child.waitExit(1.0);
+    ASSERT_TRUE(code.has_value()) << "still running 1 s after SIGINT:\n" << child.output();
+    EXPECT_LE(secondsSince(t0), 1.0);
+    EXPECT_EQ(*code, 130) << child.output();
+    EXPECT_NE(child.output().find("interrupted"), std::string::npos) << child.output();
+    if (std::string(r.name) == "pcall_at") {
+      for (const char* log : {"trajectory.csv", "events.csv", "summary.json"})
+        EXPECT_TRUE(fs::exists(dir / "out" / log)) << log;
+      const std::string summary = crawlsim::test::slurp(dir / "out" / "summary.json");
+      EXPECT_NE(summary.find("\"exit_code\": 130"), std::string::npos) << summary;
+      // The log holds the rows up to t = 1 s (100 Hz from t = 0).
+      const std::string csv = crawlsim::test::slurp(dir / "out" / "trajectory.csv");
+      EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 100);
+    }
+  }
+}
+
+// The stop lasts until the outermost call has returned: the next chunk of the same state
+// (the REPL's next line) runs normally, with its own budget, pcall working again.
+TEST(Sandbox, AfterTheBudgetFiredTheNextChunkRuns) {
+  SandboxLimits small;
+  small.instructions_per_call = 1'000'000;
+  LuaSandbox sb(small, 1);
+  EXPECT_THROW(sb.runString("while true do end", "=loop"), LuaError);
+  EXPECT_FALSE(sb.stopped());
+  EXPECT_NO_THROW(sb.runString("local s = 0 for i = 1, 200000 do s = s + i end\n"
+                               "assert(pcall(function() return 1 end))\n"
+                               "assert(not pcall(error, 'x'))\n",
+                               "=next"));
+}
+
+TEST(Sandbox, AfterAnInterruptTheNextChunkRuns) {
+  LuaSandbox sb;
+  sb.requestInterrupt();
+  EXPECT_THROW(sb.runString("while true do end", "=loop"), LuaError);
+  EXPECT_NO_THROW(sb.runString("local s = 0 for i = 1, 200000 do s = s + i end", "=next"));
 }

@@ -32,6 +32,26 @@ void onSigint(int) {
   if (g_sandbox) g_sandbox->requestInterrupt();
 }
 
+// Ctrl-C from the scenario's top level to the end of the run (a second one while the logs
+// are written is ignored): the running script stops with an error, the step loop ends.
+class SigintScope {
+ public:
+  explicit SigintScope(LuaSandbox& lua) {
+    g_sandbox = &lua;
+    g_interrupted = 0;
+    previous_ = std::signal(SIGINT, onSigint);
+  }
+  ~SigintScope() {
+    std::signal(SIGINT, previous_);
+    g_sandbox = nullptr;
+  }
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+
+ private:
+  void (*previous_)(int) = SIG_DFL;
+};
+
 class ProgressLine {
  public:
   explicit ProgressLine(bool on) : on_(on && isatty(STDERR_FILENO)) {}
@@ -81,12 +101,13 @@ std::string resolveModelPath(const std::string& model, const std::string& scenar
 int runScenario(const RunRequest& req) {
   ScenarioSession session(req.scenario, req.seed.value_or(1));
   if (req.seed) session.api().setSeedOverride(*req.seed);
+  SigintScope sigint(session.lua());
   // 1. Configuration phase: the script's top level.
   try {
     session.load();
   } catch (const LuaError& e) {
     std::cerr << "crawlsim: " << e.what() << "\n";
-    return kExitBadInput;
+    return g_interrupted ? kExitInterrupted : kExitBadInput;
   }
   ScenarioConfig& cfg = session.config();
   if (req.duration) cfg.duration = *req.duration;
@@ -110,7 +131,6 @@ int runScenario(const RunRequest& req) {
   // 3. Simulation phase.
   Simulation& sim = session.sim();
   ScenarioApi& api = session.api();
-  LuaSandbox& lua = session.lua();
   TrajectoryLog log;
   RunSummaryInfo info;
   info.scenario = cfg.name;
@@ -134,9 +154,6 @@ int runScenario(const RunRequest& req) {
     return kExitBadInput;
   }
 
-  g_sandbox = &lua;
-  g_interrupted = 0;
-  auto previous = std::signal(SIGINT, onSigint);
   ProgressLine progress(!req.quiet);
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
@@ -160,14 +177,12 @@ int runScenario(const RunRequest& req) {
     }
   } catch (const LuaError& e) {
     info.error = e.what();
-    code = kExitBadInput;
+    code = g_interrupted ? kExitInterrupted : kExitBadInput;  // Ctrl-C in a callback
   } catch (const SimulationDiverged& e) {
     info.error = e.what();
     code = kExitSimFailed;
   }
   info.wall_time_s = wall();
-  std::signal(SIGINT, previous);
-  g_sandbox = nullptr;
   progress.finish();
   log.close();
   writeEvents(false);
