@@ -91,7 +91,8 @@ double TableReader::number(const char* key) {
   int t = pushField(key);
   if (t == LUA_TNIL) {
     lua_pop(L_, 1);
-    failMissing(key);
+    if (missing_.empty()) missing_ = key;
+    return std::nan("");
   }
   if (t != LUA_TNUMBER) {
     std::string tn = lua_typename(L_, t);
@@ -154,6 +155,7 @@ void TableReader::rejectUnknown() {
                      (hint.empty() ? std::string() : " (did you mean '" + fieldPath(hint.c_str()) + "'?)"));
     }
   }
+  if (!missing_.empty()) failMissing(missing_.c_str());
 }
 
 }  // namespace crawlsim

@@ -13,12 +13,15 @@ class TableReader {
   // Reads the table at stack index `idx`; `where` is "file" or "file: field" for messages.
   TableReader(lua_State* L, int idx, std::string where, std::string path = "");
 
-  double number(const char* key);                       // required
+  // Required: a missing one is reported by rejectUnknown(), after any unknown field (a
+  // typo names the field typed, not the one it hides); until then it reads as NaN.
+  double number(const char* key);
   double number(const char* key, double fallback);      // optional
   std::string string(const char* key, const std::string& fallback);
   bool has(const char* key);
   TableReader sub(const char* key);                     // required sub-table
-  // Throws if the table holds keys not read so far.
+  // Throws if the table holds keys not read so far, else if a required field was missing.
+  // Every reader of a required field calls it.
   void rejectUnknown();
 
   std::string fieldPath(const char* key) const;
@@ -34,6 +37,7 @@ class TableReader {
   std::string where_;
   std::string path_;
   std::vector<std::string> known_;
+  std::string missing_;  // the first required field found missing
 };
 
 // Levenshtein distance, for "did you mean" hints.

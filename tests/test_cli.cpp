@@ -5,7 +5,10 @@
 #include "support/Process.h"
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -196,4 +199,143 @@ TEST(Cli, SeedChangesRandomScenario) {
   EXPECT_FALSE(slurp(a / "trajectory.csv") == slurp(c / "trajectory.csv"));
   auto j = nlohmann::json::parse(slurp(c / "summary.json"));
   EXPECT_EQ(j["seed"].get<int>(), 8);
+}
+
+// Issue 13: a command line that says what is wrong.
+TEST(Cli, ScenarioThatIsNoLuaFileIsExit2NamingIt) {
+  const fs::path d = outDir("not_a_scenario");
+  fs::create_directories(d / "folder.lua");
+  std::ofstream(d / "notes.txt") << "scenario{}\n";
+  const std::string folder = (d / "folder.lua").string(), missing = (d / "missing.lua").string(),
+                    text = (d / "notes.txt").string();
+  for (const std::string& cmd : {std::string("run"), std::string("repl"), std::string("snapshot --at 1 --out ") + d.string()}) {
+    SCOPED_TRACE(cmd);
+    auto f = runCrawlsim(cmd + " " + folder);
+    EXPECT_EQ(f.code, 2) << f.output;
+    EXPECT_NE(f.output.find(folder + " is a folder, not a scenario file"), std::string::npos) << f.output;
+    auto m = runCrawlsim(cmd + " " + missing);
+    EXPECT_EQ(m.code, 2) << m.output;
+    EXPECT_NE(m.output.find(missing + ": no such scenario file"), std::string::npos) << m.output;
+    auto t = runCrawlsim(cmd + " " + text);
+    EXPECT_EQ(t.code, 2) << t.output;
+    EXPECT_NE(t.output.find(text + " is not a Lua script"), std::string::npos) << t.output;
+  }
+  auto s = runCrawlsim("sweep " + folder + " --out " + (d / "out").string());
+  EXPECT_EQ(s.code, 2) << s.output;
+  EXPECT_NE(s.output.find(folder + " is a folder, not a sweep file"), std::string::npos) << s.output;
+  EXPECT_FALSE(fs::exists(d / "out")) << "a folder given as scenario still ran";
+}
+
+// The typo is named, with its suggestion, before the field it hides is called missing.
+TEST(Cli, UnknownFieldIsNamedBeforeAnyMissingOne) {
+  const fs::path d = outDir("mark_typo");
+  fs::create_directories(d);
+  std::ofstream(d / "mark_typo.lua") << "scenario{ name = 'mark_typo', duration = 1 }\n"
+                                        "mark{ id = \"a\", x = 1, yy = 0 }\n";
+  auto r = runCrawlsim("run " + (d / "mark_typo.lua").string() + " --quiet --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("mark_typo.lua:2:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown field 'yy' (did you mean 'y'?)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("missing"), std::string::npos) << r.output;
+  // With no typo, the missing field is still named.
+  std::ofstream(d / "mark_missing.lua") << "mark{ id = \"a\", x = 1 }\n";
+  auto m = runCrawlsim("run " + (d / "mark_missing.lua").string() + " --quiet --out " + (d / "out").string());
+  EXPECT_EQ(m.code, 2) << m.output;
+  EXPECT_NE(m.output.find("field 'y' is missing"), std::string::npos) << m.output;
+}
+
+// Negative and non-numeric values: refused with the option's name and its range.
+TEST(Cli, BadOptionValuesNameTheOptionAndItsRange) {
+  const std::string crawl = scenario("crawl.lua"), sweep = data("tiny_sweep.lua");
+  const std::string out = " --out " + outDir("badvalues").string();
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"run " + crawl + " --seed -1", "--seed: -1 is out of range; give a whole number in [0, 9007199254740991]"},
+      {"run " + crawl + " --seed 1.5", "--seed: '1.5' is not a whole number; give one in [0, 9007199254740991]"},
+      {"run " + crawl + " --seed x", "--seed: 'x' is not a whole number"},
+      {"run " + crawl + " --duration abc", "--duration: 'abc' is not a number; give a number in [0.001, 3600] s"},
+      {"run " + crawl + " --duration -5", "--duration: -5 is out of range; give a number in [0.001, 3600] s"},
+      {"run " + crawl + " --duration nan", "--duration: 'nan' is not a number"},
+      {"sweep " + sweep + out + " --jobs -2", "--jobs: -2 is out of range; give a whole number in [1, 256]"},
+      {"sweep " + sweep + out + " --jobs many", "--jobs: 'many' is not a whole number; give one in [1, 256]"},
+      {"sweep " + sweep + out + " --shard -1/3", "--shard: must be I/N with whole numbers 1 <= I <= N"},
+      {"sweep " + sweep + out + " --shard 4/3", "--shard: must be I/N with whole numbers 1 <= I <= N"},
+      {"sweep " + sweep + out + " --shard a", "--shard: must be I/N"},
+      {"snapshot " + crawl + out + " --at -1", "--at: -1 is out of range; give a number in [0, 3600] s"},
+      {"snapshot " + crawl + out + " --at 1,x", "--at: 'x' is not a number"},
+      {"figure-data discrete --out x.csv --gamma -3", "--gamma: -3 is out of range; give a number in [0.5, 200] 1/s"},
+  };
+  for (const auto& c : cases) {
+    auto r = runCrawlsim(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+  }
+}
+
+TEST(Cli, UnknownCommandSuggestsTheNearest) {
+  auto r = runCrawlsim("rnu " + scenario("crawl.lua"));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'rnu' (did you mean 'run'?)"), std::string::npos) << r.output;
+  auto s = runCrawlsim("swep x.lua");
+  EXPECT_EQ(s.code, 2) << s.output;
+  EXPECT_NE(s.output.find("(did you mean 'sweep'?)"), std::string::npos) << s.output;
+  auto n = runCrawlsim("zzzzzzzz");
+  EXPECT_EQ(n.code, 2) << n.output;
+  EXPECT_NE(n.output.find("unknown command 'zzzzzzzz'; the commands are run, repl"), std::string::npos) << n.output;
+}
+
+// Exit 130 (interrupt) is documented where exit codes are: --help, README, docs/scenarios.md.
+TEST(Cli, InterruptExitCodeIsDocumented) {
+  auto h = runCrawlsim("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.output.find("130 interrupted (Ctrl-C)"), std::string::npos) << h.output;
+  for (const char* doc : {"README.md", "docs/scenarios.md"}) {
+    const std::string text = slurp(fs::path(CRAWLSIM_SOURCE_DIR) / doc);
+    EXPECT_NE(text.find("130 interrupted (Ctrl-C)"), std::string::npos) << doc;
+  }
+}
+
+// Ctrl-C during a sweep: exit 130 at once, how many points are done, and the command that
+// resumes it; that command finishes the sweep, running only the points left.
+TEST(Cli, InterruptedSweepSaysHowToResume) {
+  const fs::path out = outDir("sweep_sigint");
+  crawlsim::test::ChildProcess child({CRAWLSIM_EXE, "sweep", data("tiny_sweep.lua"), "--out", out.string(), "--jobs", "1"});
+  ASSERT_TRUE(child.started());
+  // Wait for the first finished point.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  auto donePoints = [&] {
+    int n = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(out / "points", ec), end; !ec && it != end; it.increment(ec))
+      n += it->path().extension() == ".json" ? 1 : 0;
+    return n;
+  };
+  while (donePoints() == 0 && std::chrono::steady_clock::now() < deadline && !child.waitExit(0.1)) {
+  }
+  ASSERT_GT(donePoints(), 0) << child.output();
+  child.signal(SIGINT);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto code = child.waitExit(1.0);
+  ASSERT_TRUE(code.has_value()) << "still running 1 s after SIGINT:\n" << child.output();
+  EXPECT_LE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  EXPECT_EQ(*code, 130) << child.output();
+  const int done = donePoints();
+  ASSERT_LT(done, 6) << "the sweep finished before the signal";
+  EXPECT_NE(child.output().find("sweep interrupted: " + std::to_string(done) + " of 6 points of this shard done"),
+            std::string::npos)
+      << child.output();
+  const std::string key = "resume with: ";
+  const auto at = child.output().find(key);
+  ASSERT_NE(at, std::string::npos) << child.output();
+  const std::string resume = child.output().substr(at + key.size(), child.output().find('\n', at) - at - key.size());
+  EXPECT_NE(resume.find(" sweep " + data("tiny_sweep.lua") + " --out " + out.string() + " --jobs 1"), std::string::npos)
+      << resume;
+  auto r = crawlsim::test::runShell(resume);
+  ASSERT_EQ(r.code, 0) << resume << "\n" << r.output;
+  EXPECT_NE(r.output.find("6 points in this shard (" + std::to_string(done) + " already done"), std::string::npos)
+      << r.output;
+  const std::string csv = slurp(out / "results.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7) << csv;  // header + 6 points
 }

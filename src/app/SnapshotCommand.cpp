@@ -18,6 +18,7 @@
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
+#include "app/OptionChecks.h"
 #include "app/RunCommand.h"
 #include "model/ModelLoader.h"
 #include "sim/Simulation.h"
@@ -116,11 +117,11 @@ void sleepFor(double s) { std::this_thread::sleep_for(std::chrono::duration<doub
 
 CLI::App* addSnapshotSubcommand(CLI::App& app, SnapshotRequest& req) {
   auto* cmd = app.add_subcommand("snapshot", "Write the 3D view at given simulated times as PNGs (under Xvfb without a display)");
-  cmd->add_option("scenario", req.scenario, "Scenario script (Lua 5.4)")->required();
+  cmd->add_option("scenario", req.scenario, "Scenario script (Lua 5.4)")->required()->check(luaScript("scenario"));
   cmd->add_option("--at", req.times, "Simulated times, comma-separated (s)")
       ->required()
       ->delimiter(',')
-      ->check(CLI::Range(0.0, 3600.0));
+      ->check(numberIn(0.0, 3600.0, "s"));
   cmd->add_option("--out", req.out_dir, "Output folder")->required();
   cmd->add_option("--size", req.size, "Image size WxH (default 800x600)");
   return cmd;

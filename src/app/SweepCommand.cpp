@@ -9,6 +9,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -330,6 +332,31 @@ void writeResults(const fs::path& dir) {
   }
 }
 
+// Ctrl-C during a sweep: the workers take no new point, the run stops at once (finished
+// points are whole files: written to .tmp, then renamed) and says how to resume.
+volatile std::sig_atomic_t g_sweepInterrupted = 0;
+void onSweepSigint(int) { g_sweepInterrupted = 1; }
+
+std::string shellWord(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") == std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The command that carries on with the same sweep, folder, jobs and shard.
+std::string resumeCommand(const SweepRequest& req) {
+  std::error_code ec;
+  const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
+  std::string cmd = shellWord(ec ? std::string("crawlsim") : self) + " sweep " + shellWord(req.sweep_file) + " --out " +
+                    shellWord(req.out_dir);
+  if (req.jobs > 0) cmd += " --jobs " + std::to_string(req.jobs);
+  if (req.shard_count > 1) cmd += fmt::format(" --shard {}/{}", req.shard_index, req.shard_count);
+  if (req.quiet) cmd += " --quiet";
+  return cmd;
+}
+
 }  // namespace
 
 int runSweep(const SweepRequest& req) {
@@ -365,6 +392,8 @@ int runSweep(const SweepRequest& req) {
     if (fs::exists(out / "points" / fmt::format("{:06d}.json", i))) ++done;  // resume
     else todo.push_back(i);
   }
+  g_sweepInterrupted = 0;
+  const auto previousSigint = std::signal(SIGINT, onSweepSigint);
   Baseline baseline;
   try {
     runPoint(req.sweep_file, spec, 0, nullptr, &baseline);
@@ -379,8 +408,14 @@ int runSweep(const SweepRequest& req) {
   std::string firstError;
   const bool bar = !req.quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<int> running{0};
   auto worker = [&] {
+    struct Leave {
+      std::atomic<int>& n;
+      ~Leave() { --n; }
+    } leave{running};
     for (;;) {
+      if (g_sweepInterrupted) return;
       const std::size_t k = next++;
       if (k >= todo.size()) return;
       const long idx = todo[k];
@@ -407,8 +442,22 @@ int runSweep(const SweepRequest& req) {
     }
   };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))); ++j) pool.emplace_back(worker);
+  const int threads = std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size())));
+  running = threads;
+  for (int j = 0; j < threads; ++j) pool.emplace_back(worker);
+  while (running > 0 && !g_sweepInterrupted) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (g_sweepInterrupted) {
+    // The points still running are dropped (their threads end with the process).
+    if (bar) std::fprintf(stderr, "\n");
+    std::cerr << fmt::format("crawlsim: sweep interrupted: {} of {} points of this shard done ({} in this run), kept in {}\n"
+                             "crawlsim: resume with: {}\n",
+                             done + finished.load(), mine, finished.load(), (out / "points").string(), resumeCommand(req));
+    std::cerr.flush();
+    std::cout.flush();
+    std::_Exit(kExitInterrupted);
+  }
   for (auto& th : pool) th.join();
+  std::signal(SIGINT, previousSigint);
   if (bar) std::fprintf(stderr, "\n");
   writeResults(out);
   std::cout << fmt::format("{}: {} points in this shard ({} already done, {} run) -> {}", spec.name, mine, done,

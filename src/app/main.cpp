@@ -1,9 +1,12 @@
 // crawlsim: one executable, subcommands per CONTRACT.md.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
+#include "TableReader.h"
 #include "app/FigureData.h"
+#include "app/OptionChecks.h"
 #include "app/ReplCommand.h"
 #include "app/RunCommand.h"
 #include "app/SnapshotCommand.h"
@@ -22,32 +25,38 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("crawlsim ") + CRAWLSIM_VERSION + " (Simbody 3.7, " +
                                            CRAWLSIM_SIMBODY_BUILD + " build)");
   app.require_subcommand(1);
+  app.footer(
+      "Exit status: 0 ran and every expectation held; 1 an expectation failed; 2 bad input (option,\n"
+      "scenario file, Lua error or instruction budget, unknown or invalid field); 3 the simulation\n"
+      "diverged; 130 interrupted (Ctrl-C). The logs written so far stay on disk.");
 
   RunRequest run;
   double duration = 0;
   std::uint64_t seed = 0;
   std::string out;
   auto* runCmd = app.add_subcommand("run", "Run a scenario headless, as fast as possible");
-  runCmd->add_option("scenario", run.scenario, "Scenario script (Lua 5.4)")->required();
+  runCmd->add_option("scenario", run.scenario, "Scenario script (Lua 5.4)")->required()->check(luaScript("scenario"));
   auto* outOpt = runCmd->add_option("--out", out, "Output folder (default out/<scenario name>/)");
   auto* durOpt = runCmd->add_option("--duration", duration, "Simulated seconds (overrides the scenario's)")
-                     ->check(CLI::Range(1e-3, 3600.0));
-  auto* seedOpt = runCmd->add_option("--seed", seed, "Random seed (overrides the scenario's)");
+                     ->check(numberIn(1e-3, 3600.0, "s"));
+  // The scenario's seed field has the same range (a Lua number holds integers up to 2^53).
+  auto* seedOpt = runCmd->add_option("--seed", seed, "Random seed (overrides the scenario's)")
+                      ->check(integerIn(0, 9007199254740991LL));
   runCmd->add_flag("--quiet", run.quiet, "No progress line");
   runCmd->add_flag("--viz", run.viz, "Show the 3D view (needs a display)");
 
   ReplRequest repl;
   auto* replCmd = app.add_subcommand("repl", "A Lua prompt beside the simulation (statements from stdin when it is not a terminal)");
-  replCmd->add_option("scenario", repl.scenario, "Scenario script to start from (optional)");
+  replCmd->add_option("scenario", repl.scenario, "Scenario script to start from (optional)")->check(luaScript("scenario"));
   replCmd->add_flag("--viz", repl.viz, "Show the 3D view (needs a display)");
 
   SweepRequest sweep;
   std::string shard = "1/1";
   auto* sweepCmd = app.add_subcommand("sweep", "Run every point of a sweep (independent, deterministic runs)");
-  sweepCmd->add_option("sweep", sweep.sweep_file, "Sweep script (Lua 5.4)")->required();
+  sweepCmd->add_option("sweep", sweep.sweep_file, "Sweep script (Lua 5.4)")->required()->check(luaScript("sweep"));
   sweepCmd->add_option("--out", sweep.out_dir, "Output folder (results.csv, points/)")->required();
-  sweepCmd->add_option("--jobs", sweep.jobs, "Parallel runs (default: all cores)")->check(CLI::Range(1, 256));
-  sweepCmd->add_option("--shard", shard, "Run only the I-th of N disjoint slices, as I/N");
+  sweepCmd->add_option("--jobs", sweep.jobs, "Parallel runs (default: all cores)")->check(integerIn(1, 256));
+  sweepCmd->add_option("--shard", shard, "Run only the I-th of N disjoint slices, as I/N")->check(shardSpec(100000));
   sweepCmd->add_flag("--quiet", sweep.quiet, "No progress bar");
   std::vector<std::string> mergeDirs;
   std::string mergeOut;
@@ -63,9 +72,23 @@ int main(int argc, char** argv) {
   auto* figCmd = app.add_subcommand("figure-data", "Write the data of a paper figure that needs no robot");
   auto* discCmd = figCmd->add_subcommand("discrete", "Fig. 5: the discrete primitive on g = 0.1 [2,4] s, -0.2 [4,8] s");
   discCmd->add_option("--out", figOut, "CSV file (t,u,v,g)")->required();
-  discCmd->add_option("--gamma", figGamma, "discrete.gamma (1/s)")->check(CLI::Range(0.5, 200.0));
+  discCmd->add_option("--gamma", figGamma, "discrete.gamma (1/s)")->check(numberIn(0.5, 200.0, "1/s"));
   figCmd->require_subcommand(1);
 
+  // A mistyped command gets the nearest one (CLI11 would only say one is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      const std::string near = nearestName(argv[1], names);
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      std::cerr << "crawlsim: unknown command '" << argv[1] << "'"
+                << (near.empty() ? "" : " (did you mean '" + near + "'?)") << "; the commands are " << all
+                << "\nRun with --help for more information.\n";
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
