@@ -88,6 +88,40 @@ TEST(Viz, SnapshotWritesPngsUnderXvfb) {
   EXPECT_EQ(files, 2);
 }
 
+// Pixels of the viewer's time label colour (orange, #FF8000) in the top-left corner where
+// the label is drawn (10 px from the left, baseline 25 px from the top); -1 on error.
+int labelPixels(const fs::path& png) {
+  const auto r = runShell("convert " + png.string() + " -crop 200x40+0+0 +repage txt:- | grep -c '#FF8000'");
+  return r.output.empty() ? -1 : std::atoi(r.output.c_str());
+}
+
+// Issue 13: --size renders the viewer's window at that size (not a rescale, no crop): the
+// PNG has those dimensions, and the time label (a bitmap font at a fixed pixel place) has
+// exactly the pixels it has in the 800x600 shot, so it is whole.
+TEST(Viz, SnapshotRendersAtTheSizeAsked) {
+  ASSERT_TRUE(onPath("xdotool")) << "xdotool is missing (tools/setup.sh installs it)";
+  int reference = -1;
+  for (const auto& [w, h] : {std::pair<unsigned, unsigned>{800, 600}, {1280, 960}, {1000, 700}}) {
+    const std::string size = std::to_string(w) + "x" + std::to_string(h);
+    SCOPED_TRACE(size);
+    const fs::path out = outDir("size_" + size);
+    const auto r = runHeadless("snapshot " + scenario("single_mark.lua") + " --at 4.8 --out " + out.string() + " --size " + size);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const fs::path png = out / "snapshot_4.800.png";
+    unsigned pw = 0, ph = 0;
+    ASSERT_TRUE(pngSize(png, pw, ph)) << png << " is not a PNG";
+    EXPECT_EQ(pw, w);
+    EXPECT_EQ(ph, h);
+    const int label = labelPixels(png);
+    if (reference < 0) {
+      reference = label;
+      EXPECT_GT(reference, 300) << "no time label in the 800x600 shot";
+    } else {
+      EXPECT_EQ(label, reference) << "the time label differs from the 800x600 one";
+    }
+  }
+}
+
 TEST(Viz, SnapshotRejectsBadSize) {
   const auto r = runHeadless("snapshot " + scenario("crawl.lua") + " --at 1 --out " + outDir("badsize").string() +
                              " --size 12");

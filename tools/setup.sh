@@ -38,6 +38,8 @@ packages=(
   python3 python3-matplotlib python3-numpy
   # crawlsim snapshot (headless X server, window grab, PNG conversion)
   xvfb xauth x11-apps imagemagick
+  # crawlsim snapshot --size: sets the viewer's window to the size asked (it opens at 800x600)
+  xdotool
 )
 
 missing=()

@@ -48,8 +48,9 @@ std::string findInPath(const std::string& name) {
   return {};
 }
 
-// Re-runs this very command under xvfb-run; returns only if that cannot be done.
-int reexecUnderXvfb(int argc, char** argv) {
+// Re-runs this very command under xvfb-run, on a screen that holds a width x height
+// window; returns only if that cannot be done.
+int reexecUnderXvfb(int argc, char** argv, int width, int height) {
   const std::string xvfbRun = findInPath("xvfb-run");
   if (xvfbRun.empty()) {
     std::cerr << "crawlsim: snapshot: no display (DISPLAY is unset) and no xvfb-run to make one; "
@@ -58,7 +59,8 @@ int reexecUnderXvfb(int argc, char** argv) {
   }
   std::error_code ec;
   const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
-  std::vector<std::string> args = {xvfbRun, "-a", "-s", "-screen 0 1280x1024x24", ec ? std::string(argv[0]) : self};
+  const std::string screen = fmt::format("-screen 0 {}x{}x24", std::max(width, 1280), std::max(height, 1024));
+  std::vector<std::string> args = {xvfbRun, "-a", "-s", screen, ec ? std::string(argv[0]) : self};
   for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);
   std::vector<char*> cargs;
   for (auto& a : args) cargs.push_back(a.data());
@@ -95,20 +97,24 @@ std::string grabWindow(const std::string& title, const fs::path& tmp) {
   return slurp(tmp);
 }
 
-// Height of the 3D scene in a grabbed window: the viewer leaves a white band with its View
-// menu below the scene; the band is cut off. Returns the full height if there is none.
-int sceneHeight(const fs::path& xwd, int window_width, int window_height) {
-  const std::string cmd = fmt::format("convert {} -crop 1x{}+{}+0 -depth 8 gray:- 2>/dev/null",
-                                      quote("xwd:" + xwd.string()), window_height, window_width / 2);
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return window_height;
-  std::string column;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) column.append(buf, n);
-  pclose(p);
-  int h = static_cast<int>(column.size());
-  while (h > 0 && static_cast<unsigned char>(column[h - 1]) == 255) --h;
-  return h > window_height / 2 ? h : window_height;
+// Width and height of an XWD image, from its header (big-endian 32-bit fields: header
+// size, version, format, depth, width, height, ...); false if it is too short.
+bool xwdSize(const std::string& xwd, int& width, int& height) {
+  if (xwd.size() < 24) return false;
+  auto field = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(xwd.data()) + at;
+    return static_cast<int>((b[0] << 24) | (b[1] << 16) | (b[2] << 8) | b[3]);
+  };
+  width = field(16), height = field(20);
+  return true;
+}
+
+// Makes the viewer's window width x height at the screen's top-left corner: the viewer
+// opens at 800x600 and has no call to change that, so X does it (xdotool); the viewer
+// then draws the scene, its time label and View menu at that size.
+bool resizeWindow(const std::string& title, int width, int height) {
+  return shell(fmt::format("xdotool search --name {} windowsize %@ {} {} windowmove %@ 0 0 >/dev/null 2>&1", quote("^" + title + "$"),
+                           width, height)) == 0;
 }
 
 void sleepFor(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
@@ -142,11 +148,12 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
       std::cerr << "crawlsim: snapshot: xvfb-run gave no DISPLAY\n";
       return kExitSimFailed;
     }
-    return reexecUnderXvfb(argc, argv);
+    return reexecUnderXvfb(argc, argv, width, height);
   }
-  for (const char* tool : {"xwd", "convert"})
+  for (const char* tool : {"xwd", "convert", "xdotool"})
     if (findInPath(tool).empty()) {
-      std::cerr << "crawlsim: snapshot: '" << tool << "' not found; install x11-apps and imagemagick (tools/setup.sh does)\n";
+      std::cerr << "crawlsim: snapshot: '" << tool
+                << "' not found; install x11-apps, imagemagick and xdotool (tools/setup.sh does)\n";
       return kExitBadInput;
     }
 
@@ -187,6 +194,17 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
   try {
     api.runDue();
     view.drawNow();
+    // The window at the size asked, once the viewer has opened it under its title.
+    bool sized = false;
+    for (int attempt = 0; attempt < 40 && !sized; ++attempt) {
+      sleepFor(0.25);
+      sized = resizeWindow(vo.title, width, height);
+    }
+    if (!sized) {
+      std::cerr << "crawlsim: snapshot: the viewer window did not appear (or could not be resized)\n";
+      times.clear();
+      code = kExitSimFailed;
+    }
     for (double t : times) {
       while (sim.getTime() + 0.5 * sim.getStepSize() < t) {
         sim.step();
@@ -194,14 +212,16 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
         api.runDue();
       }
       view.drawNow();
-      // Wait until the viewer shows the new frame: two equal grabs in a row that differ
-      // from the previous snapshot (the sim time is drawn, so every frame differs).
+      // Wait until the viewer shows the new frame at the size asked: two equal grabs in a
+      // row that differ from the previous snapshot (the sim time is drawn, so every frame
+      // differs).
       std::string grab;
       bool ok = false;
+      int gw = 0, gh = 0;
       sleepFor(previous.empty() ? 1.0 : 0.3);
       for (int attempt = 0; attempt < 40 && !ok; ++attempt) {
         const std::string a = grabWindow(vo.title, tmp);
-        if (!a.empty() && a != previous) {
+        if (!a.empty() && a != previous && xwdSize(a, gw, gh) && gw == width && gh == height) {
           sleepFor(0.15);
           grab = grabWindow(vo.title, tmp);
           ok = grab == a;
@@ -212,24 +232,16 @@ int runSnapshot(const SnapshotRequest& req, int argc, char** argv) {
         }
       }
       if (!ok) {
-        std::cerr << fmt::format("crawlsim: snapshot: the viewer did not show the frame at t = {:.3f} s\n", t);
+        std::cerr << fmt::format("crawlsim: snapshot: the viewer did not show the frame at t = {:.3f} s at {}x{} "
+                                 "(last grab {}x{})\n",
+                                 t, width, height, gw, gh);
         code = kExitSimFailed;
         break;
       }
       previous = grab;
       const fs::path png = fs::path(req.out_dir) / fmt::format("snapshot_{:.3f}.png", t);
-      const std::string size = fmt::format("{}x{}", width, height);
-      int ww = 0, wh = 0;
-      {
-        FILE* p = popen(("identify -format '%w %h' " + quote("xwd:" + tmp.string()) + " 2>/dev/null").c_str(), "r");
-        if (p) {
-          if (std::fscanf(p, "%d %d", &ww, &wh) != 2) ww = wh = 0;
-          pclose(p);
-        }
-      }
-      const std::string crop = ww > 0 ? fmt::format(" -crop {}x{}+0+0 +repage", ww, sceneHeight(tmp, ww, wh)) : "";
-      if (shell("convert " + quote("xwd:" + tmp.string()) + crop + " -resize " + size + "^ -gravity center -extent " + size +
-                " " + quote("png:" + png.string())) != 0) {
+      // The window's pixels as they are: no rescale, no crop.
+      if (shell("convert " + quote("xwd:" + tmp.string()) + " " + quote("png:" + png.string())) != 0) {
         std::cerr << "crawlsim: snapshot: convert failed for " << png << "\n";
         code = kExitSimFailed;
         break;

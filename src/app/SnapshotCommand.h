@@ -1,8 +1,8 @@
 #pragma once
 // `crawlsim snapshot SCENARIO.lua --at 2,4,6 --out DIR [--size 800x600]`: runs the scenario
 // and writes the 3D view at each time as DIR/snapshot_<t>.png. With no X display it re-runs
-// itself under `xvfb-run` (package xvfb); frames are grabbed with xwd and converted with
-// ImageMagick's convert.
+// itself under `xvfb-run` (package xvfb); the viewer's window is set to --size with xdotool,
+// frames are grabbed with xwd and converted with ImageMagick's convert (no rescale).
 #include <string>
 #include <vector>
 
