@@ -177,13 +177,13 @@ void LuaSandbox::raiseStop(lua_State* L) const {
 // After the outermost protected call: the stop has done its work; the main thread goes
 // back to the budget pace (coroutines do so at their next hook).
 void LuaSandbox::endStop() {
-  if (stop_ == Stop::Interrupt) interrupt_ = 0;
+  if (stop_ == Stop::Interrupt) interrupt_ = false;
   stop_ = Stop::None;
   lua_sethook(L_, &LuaSandbox::countHook, LUA_MASKCOUNT, kHookEvery);
 }
 
 void LuaSandbox::clearInterrupt() {
-  interrupt_ = 0;
+  interrupt_ = false;
   if (depth_ == 0 && stop_ != Stop::None) endStop();
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // A Lua 5.4 state with the habits of Redis and nmap: only safe libraries, text chunks
 // only, an instruction budget per call, an allocator with a cap, tracebacks on error.
-#include <csignal>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -52,9 +52,10 @@ class LuaSandbox {
   // only if the call fails: timers and event handlers run every step.
   void protectedCall(int nargs, int nresults, const char* what, double t);
 
-  // Asynchronous interrupt (Ctrl-C; safe in a signal handler): the running script stops
-  // with the error "interrupted". If no script runs, the next one stops at once.
-  void requestInterrupt() { interrupt_ = 1; }
+  // Asynchronous interrupt (Ctrl-C; safe in a signal handler or from another thread): the
+  // running script stops with the error "interrupted". If no script runs, the next one
+  // stops at once.
+  void requestInterrupt() { interrupt_ = true; }
   // Drops a pending interrupt (and a stop, when no protected call is running).
   void clearInterrupt();
 
@@ -83,7 +84,8 @@ class LuaSandbox {
   SandboxLimits limits_;
   std::size_t used_ = 0;
   std::int64_t budget_left_ = 0;
-  volatile std::sig_atomic_t interrupt_ = 0;
+  std::atomic<bool> interrupt_{false};  // lock-free, so a signal handler may set it
+  static_assert(std::atomic<bool>::is_always_lock_free);
   Stop stop_ = Stop::None;
   int depth_ = 0;  // protected calls running (nested ones: callbacks from C++ called by Lua)
   std::string module_dir_;

@@ -334,8 +334,8 @@ void writeResults(const fs::path& dir) {
 
 // Ctrl-C during a sweep: the workers take no new point, the run stops at once (finished
 // points are whole files: written to .tmp, then renamed) and says how to resume.
-volatile std::sig_atomic_t g_sweepInterrupted = 0;
-void onSweepSigint(int) { g_sweepInterrupted = 1; }
+std::atomic<bool> g_sweepInterrupted{false};  // lock-free: set by the handler, read by the workers
+void onSweepSigint(int) { g_sweepInterrupted = true; }
 
 std::string shellWord(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") == std::string::npos)
@@ -392,7 +392,7 @@ int runSweep(const SweepRequest& req) {
     if (fs::exists(out / "points" / fmt::format("{:06d}.json", i))) ++done;  // resume
     else todo.push_back(i);
   }
-  g_sweepInterrupted = 0;
+  g_sweepInterrupted = false;
   const auto previousSigint = std::signal(SIGINT, onSweepSigint);
   Baseline baseline;
   try {
