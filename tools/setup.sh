@@ -44,6 +44,8 @@ packages=(
   tmux
   # tests/slurm_sweep.sh: a single-node Slurm on localhost runs a sharded sweep as an array job
   slurm-wlm munge
+  # crawlsim snapshot --size: sets the viewer's window to the size asked (it opens at 800x600)
+  xdotool
 )
 
 missing=()

@@ -25,13 +25,36 @@ namespace crawlsim {
 namespace {
 
 // SIGINT: the runner stops at the end of its step; a script that is running stops too.
+volatile std::sig_atomic_t g_interrupted = 0;
 Runner* g_runner = nullptr;
 LuaSandbox* g_sandbox = nullptr;
 
 void onSigint(int) {
+  g_interrupted = 1;
   if (g_runner) g_runner->requestStop();
   if (g_sandbox) g_sandbox->requestInterrupt();
 }
+
+// Ctrl-C from the scenario's top level to the end of the run: the running script stops
+// with an error, the step loop ends; either way the exit code is 130.
+class SigintScope {
+ public:
+  explicit SigintScope(LuaSandbox& lua) {
+    g_sandbox = &lua;
+    g_interrupted = 0;
+    previous_ = std::signal(SIGINT, onSigint);
+  }
+  ~SigintScope() {
+    std::signal(SIGINT, previous_);
+    g_sandbox = nullptr;
+    g_runner = nullptr;
+  }
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+
+ private:
+  void (*previous_)(int) = SIG_DFL;
+};
 
 // The progress line on stderr (a terminal only), as an observer: every 256 steps it looks
 // at the wall clock, at most 4 updates a second.
@@ -105,9 +128,10 @@ int runScenario(const RunRequest& req) {
   open.duration = req.duration;
   open.seed = req.seed;
   std::string error;
+  SigintScope sigint(session.lua());
   if (session.open(open, error) != kExitOk) {
     std::cerr << "crawlsim: " << error << "\n";
-    return kExitBadInput;
+    return g_interrupted ? kExitInterrupted : kExitBadInput;
   }
   const ScenarioConfig& cfg = session.config();
   const fs::path out = req.out_dir ? fs::path(*req.out_dir) : fs::path("out") / cfg.name;
@@ -143,8 +167,6 @@ int runScenario(const RunRequest& req) {
   runner.addObserver(&progress);
 
   g_runner = &runner;
-  g_sandbox = &session.lua();
-  auto previous = std::signal(SIGINT, onSigint);
   const auto wall0 = std::chrono::steady_clock::now();
   const RunOutcome outcome = session.runToEnd();
   RunSummaryInfo info;
@@ -152,10 +174,8 @@ int runScenario(const RunRequest& req) {
   info.seed = cfg.seed;
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   info.error = outcome.error;
-  int code = outcome.exit_code;
-  std::signal(SIGINT, previous);
-  g_runner = nullptr;
-  g_sandbox = nullptr;
+  // A Ctrl-C inside a callback surfaces as the script's "interrupted" error: still 130.
+  int code = outcome.exit_code == kExitBadInput && g_interrupted ? kExitInterrupted : outcome.exit_code;
 
   // 3. Outputs.
   info.expectations = api.evaluateExpectations(code == kExitOk);

@@ -9,6 +9,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -624,14 +627,46 @@ std::string changedInputs(const ordered_json& old, const SweepInputs& in, const 
 }
 
 // Runs fn(0..n-1) on `jobs` threads; fn catches its own exceptions.
+// Ctrl-C during a sweep: the workers take no new point, the run stops at once (finished
+// points are whole files: written to .tmp, then renamed) and says how to resume.
+std::atomic<bool> g_sweepInterrupted{false};  // lock-free: set by the handler, read by the workers
+void onSweepSigint(int) { g_sweepInterrupted = true; }
+std::function<void()> g_onSweepInterrupt;
+
+std::string shellWord(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") == std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The command that carries on with the same sweep, folder, jobs and shard.
+std::string resumeCommand(const SweepRequest& req) {
+  std::error_code ec;
+  const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
+  std::string cmd = shellWord(ec ? std::string("crawlsim") : self) + " sweep " + shellWord(req.sweep_file) + " --out " +
+                    shellWord(req.out_dir);
+  if (req.jobs > 0) cmd += " --jobs " + std::to_string(req.jobs);
+  if (req.shard_count > 1) cmd += fmt::format(" --shard {}/{}", req.shard_index, req.shard_count);
+  if (req.quiet) cmd += " --quiet";
+  return cmd;
+}
+
+// Runs fn(0), ..., fn(n - 1) on `jobs` threads.
 template <class Fn>
 void parallelFor(std::size_t n, int jobs, Fn fn) {
   std::atomic<std::size_t> next{0};
+  const int threads = std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, n)));
+  std::atomic<int> running{threads};
   auto worker = [&] {
-    for (std::size_t k; (k = next++) < n;) fn(k);
+    for (std::size_t k; !g_sweepInterrupted && (k = next++) < n;) fn(k);
+    --running;
   };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, n))); ++j) pool.emplace_back(worker);
+  for (int j = 0; j < threads; ++j) pool.emplace_back(worker);
+  while (running > 0 && !g_sweepInterrupted) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (g_sweepInterrupted) g_onSweepInterrupt();  // does not return: the points still running are dropped
   for (auto& th : pool) th.join();
 }
 
@@ -698,6 +733,19 @@ int runSweep(const SweepRequest& req) {
     if (kept.count(i)) ++done;  // resume
     else todo.push_back(i);
   }
+  std::atomic<long> finished{0}, windowNotes{0};
+  const bool bar = !req.quiet && isatty(STDERR_FILENO);
+  g_sweepInterrupted = false;
+  g_onSweepInterrupt = [&] {
+    if (bar) std::fprintf(stderr, "\n");
+    std::cerr << fmt::format("crawlsim: sweep interrupted: {} of {} points of this shard done ({} in this run), kept in {}\n"
+                             "crawlsim: resume with: {}\n",
+                             done + finished.load(), mine, finished.load(), (out / "points").string(), resumeCommand(req));
+    std::cerr.flush();
+    std::cout.flush();
+    std::_Exit(kExitInterrupted);
+  };
+  const auto previousSigint = std::signal(SIGINT, onSweepSigint);
   const int jobs = req.jobs > 0 ? req.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::mutex ioMutex;
   std::string firstError;
@@ -754,8 +802,6 @@ int runSweep(const SweepRequest& req) {
     writeManifest(out, spec.name, inputs, names, total, kept);
     return kExitBadInput;
   }
-  std::atomic<long> finished{0}, windowNotes{0};
-  const bool bar = !req.quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   parallelFor(todo.size(), jobs, [&](std::size_t k) {
     const long idx = todo[k];
@@ -783,6 +829,7 @@ int runSweep(const SweepRequest& req) {
   std::map<long, ordered_json> rows;
   for (auto& [idx, j] : readPoints(out, nullptr))
     if (idx >= 0 && idx < total && j.value("key", std::string()) == expectedKey(idx)) rows[idx] = std::move(j);
+  std::signal(SIGINT, previousSigint);
   writeResults(out, rows);
   writeManifest(out, spec.name, inputs, names, total, rows);
   std::cout << fmt::format("{}: {} points in this shard ({} already done, {} run) -> {}", spec.name, mine, done,
