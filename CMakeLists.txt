@@ -94,7 +94,7 @@ add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp)
 crawlsim_layer(crawlsim_params)
 target_link_libraries(crawlsim_params PUBLIC crawlsim_control)
 
-add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp)
+add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp src/physics/LinearlyImplicitEuler.cpp)
 crawlsim_layer(crawlsim_physics)
 # Simbody through its imported targets (headers as -isystem: no warnings), private: no
 # header above this layer sees Simbody.

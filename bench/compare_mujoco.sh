@@ -1,44 +1,76 @@
 #!/bin/sh
-# Interleaved speed comparison for issue 6: `crawlsim run scenarios/crawl.lua` (10 s crawl,
-# default settings, logging on; RTF from its summary.json) against the MuJoCo anchor
-# (bin/mj_crawl model/crawler.xml --dt 0.001 --time 10 --repeat 1), ours, MuJoCo, ours, ...
-# Both runs of a round are pinned to the same core (taskset): the cores of a shared VM
-# differ in speed by up to 1.5x from one minute to the next, which would otherwise decide
-# the ratio. Prints every run, each round's ratio, and the medians. Not a test (wall-clock).
-#   bench/compare_mujoco.sh [ROUNDS] [-- EXTRA crawlsim run ARGS]
-#                                      (from the repository root, after a build and after
-#                                       the anchor's ./build.sh)
-# ANCHOR (default ../shared/anchors/engines), CRAWLSIM (default build/crawlsim),
-# SCENARIO (default scenarios/crawl.lua), CORE (default 0; "none" = no pinning) override.
+# crawlsim against the MuJoCo anchor (issue 14), the 10 s crawl, at equal accuracy and at
+# equal step. Equal accuracy: each engine at its largest step whose 10 s travel is within
+# 1 % of its own 0.2 ms run (crawlsim: OURS_INTEGRATOR at OURS_STEP; MuJoCo: MJ_STEP, its
+# Euler/Newton defaults). Equal step: both at EQUAL_STEP. The script first measures that
+# accuracy (each engine at 0.2 ms and at its step, printed), then ROUNDS interleaved rounds:
+# ours, MuJoCo at equal accuracy, ours, MuJoCo at equal step, every run pinned to the same
+# core (taskset: the cores of a shared VM differ in speed by up to 1.5x from one minute to
+# the next). crawlsim runs through crawlsim_bench (the `crawlsim run` code path: scenario,
+# Runner, trajectory.csv and events.csv logging on), RTF = simulated / wall time of the run
+# loop, as the anchor's rtf. Prints every run, each round's ratios, the medians.
+# Not a test (wall-clock).
+#   bench/compare_mujoco.sh [ROUNDS]     (from the repository root, after a build and after
+#                                         the anchor's ./build.sh)
+# ANCHOR (default ../shared/anchors/engines), BENCH (default build/bench/crawlsim_bench),
+# SCENARIO (default scenarios/crawl.lua), CORE (default 0; "none" = no pinning),
+# OURS_INTEGRATOR (default implicit-spring-damper), OURS_STEP (default 0.005), MJ_STEP (default
+# 0.003), EQUAL_STEP (default 0.002), FINE_STEP (default 0.0002), EQUAL_INTEGRATOR (crawlsim's
+# integrator at the equal step, default OURS_INTEGRATOR) override.
 set -eu
 ROUNDS=${1:-5}
-[ $# -gt 0 ] && shift
-[ "${1:-}" = "--" ] && shift
 ANCHOR=${ANCHOR:-$(cd "$(dirname "$0")/../.." && pwd)/shared/anchors/engines}
-CRAWLSIM=${CRAWLSIM:-build/crawlsim}
+BENCH=${BENCH:-build/bench/crawlsim_bench}
 SCENARIO=${SCENARIO:-scenarios/crawl.lua}
 CORE=${CORE:-0}
+OURS_INTEGRATOR=${OURS_INTEGRATOR:-implicit-spring-damper}
+OURS_STEP=${OURS_STEP:-0.005}
+MJ_STEP=${MJ_STEP:-0.003}
+EQUAL_STEP=${EQUAL_STEP:-0.002}
+EQUAL_INTEGRATOR=${EQUAL_INTEGRATOR:-$OURS_INTEGRATOR}
+FINE_STEP=${FINE_STEP:-0.0002}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 [ -x "$ANCHOR/bin/mj_crawl" ] || { echo "no $ANCHOR/bin/mj_crawl: run $ANCHOR/build.sh" >&2; exit 2; }
+[ -x "$BENCH" ] || { echo "no $BENCH: build crawlsim first" >&2; exit 2; }
 pin=""
 if [ "$CORE" != none ] && command -v taskset > /dev/null 2>&1; then pin="taskset -c $CORE"; fi
-echo "crawlsim: $($CRAWLSIM --version); scenario $SCENARIO $*; pinned: ${pin:-no}"
+
+# field NAME of a RESULT line on stdin
+field() { sed -n "s/^RESULT.* $1=\([^ ]*\).*/\1/p"; }
+# ours INTEGRATOR STEP -> RESULT line
+ours() { $pin "$BENCH" "$SCENARIO" --repeat 1 --no-overhead --no-accuracy --integrator "$1" --step "$2" --out "$TMP/ours" | grep '^RESULT'; }
+# mj STEP -> RESULT line
+mj() { (cd "$ANCHOR" && $pin bin/mj_crawl model/crawler.xml --dt "$1" --time 10 --repeat 1) | grep '^RESULT'; }
+pct() { awk -v a="$1" -v b="$2" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; printf "%.2f", 100 * d }'; }
+div() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
+med() { sort -g "$1" | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+
+echo "scenario $SCENARIO; pinned: ${pin:-no}; crawlsim $OURS_INTEGRATOR at $OURS_STEP s, MuJoCo at $MJ_STEP s; equal step $EQUAL_STEP s (crawlsim $EQUAL_INTEGRATOR)"
 echo "uptime at start: $(uptime)"
+# Accuracy: travel at the step against the 0.2 ms run of the same engine.
+of=$(ours "$OURS_INTEGRATOR" "$FINE_STEP" | field dx); oa=$(ours "$OURS_INTEGRATOR" "$OURS_STEP" | field dx)
+mf=$(mj "$FINE_STEP" | field dx); ma=$(mj "$MJ_STEP" | field dx)
+echo "accuracy: crawlsim travel $oa m at $OURS_STEP s vs $of m at $FINE_STEP s: $(pct "$oa" "$of") %;" \
+     "MuJoCo $ma m at $MJ_STEP s vs $mf m at $FINE_STEP s: $(pct "$ma" "$mf") % (both must be <= 1 %)"
+
 i=1
 while [ "$i" -le "$ROUNDS" ]; do
-  $pin "$CRAWLSIM" run "$SCENARIO" --quiet --out "$TMP/ours$i" "$@" > /dev/null
-  ours=$(sed -n 's/.*"real_time_factor": *\([0-9.eE+-]*\).*/\1/p' "$TMP/ours$i/summary.json")
-  mj=$(cd "$ANCHOR" && $pin bin/mj_crawl model/crawler.xml --dt 0.001 --time 10 --repeat 1 | sed -n 's/^RESULT.* rtf=\([0-9.eE+-]*\).*/\1/p')
-  ratio=$(awk -v a="$ours" -v b="$mj" 'BEGIN { printf "%.3f", a / b }')
-  printf 'round %d: ours rtf=%.2f mujoco rtf=%.2f ratio=%s\n' "$i" "$ours" "$mj" "$ratio"
-  echo "$ours" >> "$TMP/ours.txt"
-  echo "$mj" >> "$TMP/mj.txt"
-  echo "$ratio" >> "$TMP/ratio.txt"
+  oA=$(ours "$OURS_INTEGRATOR" "$OURS_STEP" | field rtf)
+  mA=$(mj "$MJ_STEP" | field rtf)
+  oS=$(ours "$EQUAL_INTEGRATOR" "$EQUAL_STEP" | field rtf)
+  mS=$(mj "$EQUAL_STEP" | field rtf)
+  rA=$(div "$oA" "$mA"); rS=$(div "$oS" "$mS")
+  printf 'round %d: equal accuracy ours rtf=%.2f mujoco rtf=%.2f ratio=%s | equal step ours rtf=%.2f mujoco rtf=%.2f ratio=%s\n' \
+    "$i" "$oA" "$mA" "$rA" "$oS" "$mS" "$rS"
+  echo "$oA" >> "$TMP/oA"; echo "$mA" >> "$TMP/mA"; echo "$rA" >> "$TMP/rA"
+  echo "$oS" >> "$TMP/oS"; echo "$mS" >> "$TMP/mS"; echo "$rS" >> "$TMP/rS"
   i=$((i + 1))
 done
 echo "uptime at end: $(uptime)"
-med() { sort -g "$1" | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-mo=$(med "$TMP/ours.txt")
-mm=$(med "$TMP/mj.txt")
-echo "median of $ROUNDS: ours rtf=$mo mujoco rtf=$mm ratio of medians=$(awk -v a="$mo" -v b="$mm" 'BEGIN { printf "%.3f", a / b }') median of round ratios=$(med "$TMP/ratio.txt") (min $(sort -g "$TMP/ratio.txt" | head -n1), max $(sort -g "$TMP/ratio.txt" | tail -n1))"
+echo "median of $ROUNDS, equal accuracy: ours rtf=$(med "$TMP/oA") mujoco rtf=$(med "$TMP/mA")" \
+     "ratio of medians=$(div "$(med "$TMP/oA")" "$(med "$TMP/mA")") median of round ratios=$(med "$TMP/rA")" \
+     "(min $(sort -g "$TMP/rA" | head -n1), max $(sort -g "$TMP/rA" | tail -n1))"
+echo "median of $ROUNDS, equal step $EQUAL_STEP s: ours rtf=$(med "$TMP/oS") mujoco rtf=$(med "$TMP/mS")" \
+     "ratio of medians=$(div "$(med "$TMP/oS")" "$(med "$TMP/mS")") median of round ratios=$(med "$TMP/rS")" \
+     "(min $(sort -g "$TMP/rS" | head -n1), max $(sort -g "$TMP/rS" | tail -n1))"

@@ -10,8 +10,11 @@
 // Then:
 //  - scripting overhead: the same run with an extra `every(0.001, function() end)` against
 //    none, interleaved, median wall time of each, ratio (issue 4 asks < 10 % slower);
-//  - accuracy: the same run with a 10x smaller step, difference in torso travel (%) and in
-//    the final joint angles (max abs, rad).
+//  - accuracy: the same run (same integrator) at a 0.2 ms step (--fine-step), difference in
+//    torso travel (%; issue 14 asks <= 1 %) and in the final joint angles (max abs, rad).
+//
+// --integrator and --step choose the physics' step (PhysicsOptions::integrator, the
+// scenario's step otherwise); --duration the simulated time.
 //
 // Wall-clock numbers are for this benchmark only; nothing in the tests depends on them.
 #include <algorithm>
@@ -22,6 +25,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -63,6 +67,7 @@ struct RunOptions {
   fs::path out;
   double step = 0;  // 0 = the scenario's
   double duration = 0;  // 0 = the scenario's
+  std::optional<Integrator> integrator;
 };
 
 // A run as `crawlsim run` makes it: the session's Runner with the scenario, events.csv and
@@ -73,6 +78,7 @@ RunResult runOnce(const RunOptions& o) {
   OpenOptions open;
   if (o.step > 0) open.step = o.step;
   if (o.duration > 0) open.duration = o.duration;
+  open.integrator = o.integrator;
   if (session.open(open, r.error) != kExitOk) return r;
   const ScenarioConfig& cfg = session.config();
   Simulation& sim = session.sim();
@@ -135,11 +141,16 @@ void printRun(const char* label, const RunResult& r) {
 [[noreturn]] void usage(int code) {
   std::fprintf(code ? stderr : stdout,
                "usage: crawlsim_bench [SCENARIO.lua] [--repeat N] [--out DIR] [--no-overhead] [--no-accuracy]\n"
+               "                      [--integrator NAME] [--step S] [--duration S] [--fine-step S]\n"
                "  SCENARIO     default %s/scenarios/crawl.lua\n"
                "  --repeat N   interleaved rounds of the timed runs (default 3); the median is reported\n"
                "  --out DIR    where the runs write trajectory.csv/events.csv (default a temp folder)\n"
                "  --no-overhead  skip the every(0.001) scripting-overhead runs\n"
-               "  --no-accuracy  skip the 10x-smaller-step accuracy run\n",
+               "  --no-accuracy  skip the accuracy run at the fine step\n"
+               "  --integrator NAME  semi-explicit-euler (default), implicit-damping, implicit-spring-damper\n"
+               "  --step S     physics step in s (default: the scenario's)\n"
+               "  --duration S simulated time in s (default: the scenario's)\n"
+               "  --fine-step S  the accuracy run's step (default 0.0002 s)\n",
                CRAWLSIM_SOURCE_DIR);
   std::exit(code);
 }
@@ -150,6 +161,17 @@ int main(int argc, char** argv) {
   std::string scenario = std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl.lua";
   int repeat = 3;
   bool overhead = true, accuracy = true;
+  double step = 0, duration = 0, fineStep = 0.0002;
+  std::optional<Integrator> integrator;
+  auto positive = [&](const char* flag, const char* text) {
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !(v > 0) || !std::isfinite(v)) {
+      std::fprintf(stderr, "crawlsim_bench: %s %s: expected a positive number of seconds\n", flag, text);
+      std::exit(2);
+    }
+    return v;
+  };
   fs::path out = fs::temp_directory_path() / fmt::format("crawlsim_bench_{}", static_cast<long>(getpid()));
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -158,6 +180,17 @@ int main(int argc, char** argv) {
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--no-overhead") overhead = false;
     else if (a == "--no-accuracy") accuracy = false;
+    else if (a == "--step" && i + 1 < argc) step = positive("--step", argv[++i]);
+    else if (a == "--duration" && i + 1 < argc) duration = positive("--duration", argv[++i]);
+    else if (a == "--fine-step" && i + 1 < argc) fineStep = positive("--fine-step", argv[++i]);
+    else if (a == "--integrator" && i + 1 < argc) {
+      Integrator it;
+      if (!parseIntegrator(argv[++i], it)) {
+        std::fprintf(stderr, "crawlsim_bench: --integrator %s: expected semi-explicit-euler, implicit-damping or implicit-spring-damper\n", argv[i]);
+        return 2;
+      }
+      integrator = it;
+    }
     else if (!a.empty() && a[0] != '-') scenario = a;
     else usage(2);
   }
@@ -180,7 +213,7 @@ int main(int argc, char** argv) {
   std::printf("crawlsim_bench: %s, logging on (trajectory.csv, events.csv in %s)\n", scenario.c_str(), out.c_str());
   std::vector<RunResult> plain, every;
   for (int k = 0; k < repeat; ++k) {
-    RunResult r = runOnce({scenario, out / "plain", 0, 0});
+    RunResult r = runOnce({scenario, out / "plain", step, duration, integrator});
     if (!r.ok) {
       std::fprintf(stderr, "crawlsim_bench: run failed: %s\n", r.error.c_str());
       return 3;
@@ -188,7 +221,7 @@ int main(int argc, char** argv) {
     printRun(fmt::format("plain #{}", k + 1).c_str(), r);
     plain.push_back(r);
     if (overhead) {
-      RunResult e = runOnce({everyScenario.string(), out / "every", 0, 0});
+      RunResult e = runOnce({everyScenario.string(), out / "every", step, duration, integrator});
       if (!e.ok) {
         std::fprintf(stderr, "crawlsim_bench: run with every() failed: %s\n", e.error.c_str());
         return 3;
@@ -232,12 +265,12 @@ int main(int argc, char** argv) {
 
   double travelPct = 0, dqMax = 0, fineDist = 0;
   if (accuracy) {
-    RunResult fine = runOnce({scenario, out / "fine", m.step / 10, 0});
+    RunResult fine = runOnce({scenario, out / "fine", fineStep, duration, integrator});
     if (!fine.ok) {
-      std::fprintf(stderr, "crawlsim_bench: run with step %.4g failed: %s\n", m.step / 10, fine.error.c_str());
+      std::fprintf(stderr, "crawlsim_bench: run with step %.4g failed: %s\n", fineStep, fine.error.c_str());
       return 3;
     }
-    printRun("step/10", fine);
+    printRun("fine step", fine);
     fineDist = fine.distance;
     travelPct = 100 * std::abs(m.distance - fine.distance) / std::abs(fine.distance);
     int worst = 0;
@@ -245,15 +278,15 @@ int main(int argc, char** argv) {
       const double d = std::abs(m.q[j] - fine.q[j]);
       if (d > dqMax) dqMax = d, worst = j;
     }
-    std::printf("accuracy, step %.4g s vs %.4g s: travel %.4f vs %.4f m -> %.2f %% (%s 5 %%), final joint angles max |dq| %.4f rad (%s)\n",
-                m.step, fine.step, m.distance, fine.distance, travelPct, travelPct <= 5 ? "within" : "OUTSIDE", dqMax,
+    std::printf("accuracy, step %.4g s vs %.4g s: travel %.4f vs %.4f m -> %.2f %% (%s 1 %%), final joint angles max |dq| %.4f rad (%s)\n",
+                m.step, fine.step, m.distance, fine.distance, travelPct, travelPct <= 1 ? "within" : "OUTSIDE", dqMax,
                 std::string(kJointNames[worst]).c_str());
   }
 
-  std::printf("RESULT engine=crawlsim-simbody integrator=semi-explicit-euler dt=%g sim_s=%.3f steps=%ld repeats=%d "
+  std::printf("RESULT engine=crawlsim-simbody integrator=%s dt=%g sim_s=%.3f steps=%ld repeats=%d "
               "wall_s_median=%.4f rtf=%.3f steps_per_s=%.0f us_dynamics=%.3f us_controller=%.3f us_scripting=%.3f "
               "us_logging=%.3f dx=%.4f fell=%s",
-              m.step, m.sim_s, m.steps, repeat, wall, rtf, sps, median(dyn), median(ctl), median(lua), median(lg),
+              getIntegratorName(integrator.value_or(PhysicsOptions{}.integrator)), m.step, m.sim_s, m.steps, repeat, wall, rtf, sps, median(dyn), median(ctl), median(lua), median(lg),
               m.distance, m.fell ? "yes" : "no");
   if (overhead) std::printf(" every_ratio=%.4f", ratio);
   if (accuracy) std::printf(" dx_fine=%.4f travel_diff_pct=%.3f dq_max_rad=%.5f", fineDist, travelPct, dqMax);

@@ -26,6 +26,7 @@ void ScenarioSession::start() {
   model_ = loadRobotModel(resolveModelPath(config().model, file_.empty() ? "scenarios/repl.lua" : file_));
   PhysicsOptions physics;
   physics.step = config().step;
+  if (integrator_) physics.integrator = *integrator_;
   sim_ = std::make_unique<Simulation>(model_, &params_, physics);
   try {
     sim_->initialize();
@@ -47,6 +48,7 @@ int ScenarioSession::open(const OpenOptions& o, std::string& error) {
     if (file_.empty()) config().name = o.name_without_file;
     if (o.duration) config().duration = *o.duration;
     if (o.step) config().step = *o.step;
+    integrator_ = o.integrator;
     if (o.seed) config().seed = *o.seed;
     if (o.before_start) o.before_start(*this);
   } catch (const LuaError& e) {

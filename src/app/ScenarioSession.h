@@ -22,6 +22,8 @@ namespace crawlsim {
 
 struct OpenOptions {
   std::optional<double> duration, step;
+  // The physics' integrator (crawlsim_bench --integrator); unset: PhysicsOptions' default.
+  std::optional<Integrator> integrator;
   std::optional<std::uint64_t> seed;      // --seed: wins over scenario{seed=}
   std::string name_without_file = "repl";  // the name when no scenario file is given
   // Runs between the script's top level and the start (a sweep point's axes and setup).
@@ -85,6 +87,7 @@ class ScenarioSession {
   std::unique_ptr<Simulation> sim_;
   std::unique_ptr<Runner> runner_;
   std::optional<SessionSnapshot> start_;
+  std::optional<Integrator> integrator_;
 };
 
 }  // namespace crawlsim

@@ -47,29 +47,47 @@ Rotation frameFromAxes(const Vec3& x, const Vec3& y) {
 }
 
 // --- Each actuated joint: its torque-limited PD servo toward the commanded angle and
-// rate, plus its compliant limit stop. One element for all 16 joints: as 16 separate
-// Force::MobilityLinearStop elements the stops cost a cache lookup each per step. ---
+// rate, plus its compliant limit stop. ---
+struct JointTorque {
+  double tau = 0;
+  double damping = 0, stiffness = 0;  // -dtau/du, -dtau/dq where the law is smooth
+};
+JointTorque calcJointTorque(const JointSpec& spec, double target, double target_rate, double q, double u,
+                            double kStop, double dStop) {
+  JointTorque r;
+  double tau = spec.kp * (target - q) + spec.kd * (target_rate - u);
+  if (tau > -spec.torque_limit && tau < spec.torque_limit) r.damping = spec.kd, r.stiffness = spec.kp;
+  tau = std::clamp(tau, -spec.torque_limit, spec.torque_limit);
+  // Hunt-Crossley stop, as Force::MobilityLinearStop defines it: -k x (1 + d qdot)
+  // beyond the upper bound, -k x (1 - d qdot) below the lower, never pulling.
+  if (q > spec.max) {
+    const double stop = -kStop * (q - spec.max) * (1 + dStop * u);
+    tau += std::min(0.0, stop);
+    if (stop < 0) r.damping += kStop * (q - spec.max) * dStop, r.stiffness += kStop * (1 + dStop * u);
+  } else if (q < spec.min) {
+    const double stop = -kStop * (q - spec.min) * (1 - dStop * u);
+    tau += std::max(0.0, stop);
+    if (stop > 0) r.damping -= kStop * (q - spec.min) * dStop, r.stiffness += kStop * (1 - dStop * u);
+  }
+  r.tau = tau;
+  return r;
+}
+
+// All 16 joints as one force element: as 16 separate Force::MobilityLinearStop elements the
+// stops cost a cache lookup each per step.
 class JointForce : public Force::Custom::Implementation {
  public:
   explicit JointForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
     const double kStop = sys_->options.stop_stiffness, dStop = sys_->options.stop_dissipation;
     for (int n = 0; n < kNumJoints; ++n) {
-      const auto& spec = sys_->model.joints[n];
       const MobilizedBody& mb = sys_->jointBody(n);
       const int k = sys_->jointCoordinate(n);
       const double q = mb.getOneQ(s, MobilizerQIndex(k));
       const double u = mb.getOneU(s, MobilizerUIndex(k));
-      double tau = spec.kp * (sys_->command.target[n] - q) + spec.kd * (sys_->command.target_rate[n] - u);
-      tau = std::clamp(tau, -spec.torque_limit, spec.torque_limit);
-      // Hunt-Crossley stop, as Force::MobilityLinearStop defines it: -k x (1 + d qdot)
-      // beyond the upper bound, -k x (1 - d qdot) below the lower, never pulling.
-      if (q > spec.max) {
-        tau += std::min(0.0, -kStop * (q - spec.max) * (1 + dStop * u));
-      } else if (q < spec.min) {
-        tau += std::max(0.0, -kStop * (q - spec.min) * (1 - dStop * u));
-      }
-      mb.applyOneMobilityForce(s, MobilizerUIndex(k), tau, mobility);
+      const JointTorque t = calcJointTorque(sys_->model.joints[n], sys_->command.target[n],
+                                            sys_->command.target_rate[n], q, u, kStop, dStop);
+      mb.applyOneMobilityForce(s, MobilizerUIndex(k), t.tau, mobility);
     }
   }
   // Potential of the saturated servo spring (exact while the target is held) and of the
@@ -123,7 +141,27 @@ class GroundContactForce : public Force::Custom::Implementation {
   const CrawlerSystem::Impl* sys_;
 };
 
+constexpr double kGravity = 9.81;  // m/s^2, along -z
+
 }  // namespace
+
+const char* getIntegratorName(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::SemiExplicitEuler: return "semi-explicit-euler";
+    case Integrator::ImplicitDamping: return "implicit-damping";
+    case Integrator::ImplicitSpringDamper: return "implicit-spring-damper";
+  }
+  return "?";
+}
+
+bool parseIntegrator(const std::string& name, Integrator& out) {
+  for (Integrator i : {Integrator::SemiExplicitEuler, Integrator::ImplicitDamping, Integrator::ImplicitSpringDamper})
+    if (name == getIntegratorName(i)) {
+      out = i;
+      return true;
+    }
+  return false;
+}
 
 SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const State& s,
                                 const SphereSite& site, const ContactSpec& spec, const Vec3& stretch) {
@@ -139,6 +177,7 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
   c.touching = true;  // geometric contact, even while separating faster than the spring
   const double fn = std::max(0.0, spec.stiffness * c.depth - spec.dissipation * v[2]);  // never pulls
   c.normal_force = fn;
+  c.pressing = fn > 0;
   const Vec3 vt(v[0], v[1], 0);
   c.slip_velocity = vt;
   Vec3 ft;
@@ -146,6 +185,7 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
     // Stick-slip: spring on the slip since touchdown plus damping, capped at mu fn.
     ft = -spec.tangential_stiffness * stretch - spec.tangential_dissipation * vt;
     const double cap = site.friction * fn, mag = ft.norm();
+    c.sticking = !(mag > cap);
     if (mag > cap) ft *= cap / mag;
   } else {
     // Regularised Coulomb: |F_t| = mu fn |v_t| / sqrt(|v_t|^2 + vs^2), opposing slip.
@@ -158,7 +198,7 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
 
 CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
     : model(m), options(opt), matter(system), forces(system) {
-  Force::UniformGravity(forces, matter, Vec3(0, 0, -9.81));
+  Force::UniformGravity(forces, matter, Vec3(0, 0, -kGravity));
   const TorsoSpec& t = model.torso;
   torso = MobilizedBody::Free(matter.Ground(), Transform(), torsoBody(t), Transform());
 
@@ -212,10 +252,50 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   state = system.getDefaultState();
 }
 
+void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<SpatialVec>& body,
+                                     ForceJacobians& jac) const {
+  addGravity(matter, s, Vec3(0, 0, -kGravity), body);
+  const double kStop = options.stop_stiffness, dStop = options.stop_dissipation;
+  for (int n = 0; n < kNumJoints; ++n) {
+    const MobilizedBody& mb = jointBody(n);
+    const int k = jointCoordinate(n);
+    const double q = mb.getOneQ(s, MobilizerQIndex(k));
+    const double u = mb.getOneU(s, MobilizerUIndex(k));
+    const JointTorque t = calcJointTorque(model.joints[n], command.target[n], command.target_rate[n], q, u, kStop, dStop);
+    mb.applyOneMobilityForce(s, MobilizerUIndex(k), t.tau, mobility);
+    jac.addMobility(mb.getFirstUIndex(s) + k, t.damping, std::max(0.0, t.stiffness));
+  }
+  const ContactSpec& spec = model.contact;
+  std::vector<double> row;
+  for (int i = 0; i < kNumContactSites; ++i) {
+    const SphereSite& site = sites[i];
+    SphereContact c = evalSphereContact(matter, s, site, spec, stretch[i]);
+    if (!c.touching) continue;
+    const MobilizedBody& mb = matter.getMobilizedBody(site.body);
+    const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
+    mb.applyForceToBodyPoint(s, stationOnBody, c.force, body);
+    const bool friction = spec.tangential_stiffness > 0 && c.sticking;
+    if (!c.pressing && !friction) continue;
+    // The contact point's velocity is J u: the normal spring-damper acts along its z row,
+    // the sticking friction spring (stretch grows by h v_t) and damper along x and y.
+    auto along = [&](int axis, double damping, double stiffness) {
+      Vec3 d(0);
+      d[axis] = 1;
+      jac.calcPointJacobianRow(site.body, c.point, d, row);
+      jac.addAlong(row, damping, stiffness);
+    };
+    if (c.pressing) along(2, spec.dissipation, spec.stiffness);
+    if (friction) {
+      along(0, spec.tangential_dissipation, spec.tangential_stiffness);
+      along(1, spec.tangential_dissipation, spec.tangential_stiffness);
+    }
+  }
+}
+
 void CrawlerSystem::Impl::updateFrictionState(double h) {
   const ContactSpec& spec = model.contact;
   if (spec.tangential_stiffness <= 0) return;
-  const State& s = integrator->getState();
+  const State& s = getState();
   system.realize(s, Stage::Velocity);
   for (int i = 0; i < kNumContactSites; ++i) {
     SphereContact c = evalSphereContact(matter, s, sites[i], spec, stretch[i]);
@@ -281,11 +361,22 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
   // of this command (set after, the first step would still use the cached ones).
   I.command = first_command;
   I.stretch.fill(Vec3(0));
-  I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
-  I.integrator->setAllowInterpolation(false);
-  I.integrator->initialize(s);
   I.steps = 0;
-  I.state = I.integrator->getState();
+  if (I.options.integrator == Integrator::SemiExplicitEuler) {
+    I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
+    I.integrator->setAllowInterpolation(false);
+    I.integrator->initialize(s);
+    I.state = I.integrator->getState();
+    return;
+  }
+  I.implicit = std::make_unique<LinearlyImplicitEuler>(
+      I.system,
+      [&I](const State& st, Vector& mobility, Vector_<SpatialVec>& body, ForceJacobians& jac) {
+        I.calcForces(st, mobility, body, jac);
+      },
+      I.options.step, I.options.integrator == Integrator::ImplicitSpringDamper);
+  I.state = s;
+  I.system.realize(I.state, Stage::Velocity);
 }
 
 void CrawlerSystem::setCommand(const JointCommand& command) { impl_->command = command; }
@@ -294,20 +385,25 @@ void CrawlerSystem::step() {
   Impl& I = *impl_;
   ++I.steps;
   const double tEnd = static_cast<double>(I.steps) * I.options.step;
+  if (I.implicit) {
+    I.implicit->step(I.state, tEnd);
+    I.updateFrictionState(I.options.step);
+    return;
+  }
   // The first stepTo() after initialize() returns StartOfContinuousInterval without
   // advancing; step until the time is really reached.
-  while (I.integrator->stepTo(tEnd) == Integrator::StartOfContinuousInterval) {
+  while (I.integrator->stepTo(tEnd) == SimTK::Integrator::StartOfContinuousInterval) {
   }
   I.updateFrictionState(I.options.step);
 }
 
-double CrawlerSystem::getTime() const { return impl_->integrator->getTime(); }
+double CrawlerSystem::getTime() const { return impl_->getState().getTime(); }
 long CrawlerSystem::getStepCount() const { return impl_->steps; }
 
 PhysicsSnapshot CrawlerSystem::saveState() const {
   const Impl& I = *impl_;
   auto d = std::make_shared<PhysicsSnapshot::Data>();
-  d->state = I.integrator->getState();
+  d->state = I.getState();
   d->command = I.command;
   d->stretch = I.stretch;
   d->steps = I.steps;
@@ -320,6 +416,12 @@ void CrawlerSystem::restoreState(const PhysicsSnapshot& snapshot) {
   const PhysicsSnapshot::Data& d = snapshot.getData();
   I.stretch = d.stretch;
   I.steps = d.steps;
+  if (I.implicit) {  // forces are evaluated at the start of each step: nothing cached
+    I.command = d.command;
+    I.state = d.state;
+    I.system.realize(I.state, Stage::Velocity);
+    return;
+  }
   // The integrator computes the first step's accelerations when it is initialized, with
   // the command held then. A fresh start holds the posture at that moment (the
   // controller's first command comes after); a restore to step 0 does the same, so a
@@ -331,7 +433,7 @@ void CrawlerSystem::restoreState(const PhysicsSnapshot& snapshot) {
 
 void CrawlerSystem::readSensors(RobotSensors& out) const {
   const Impl& I = *impl_;
-  const State& s = I.integrator->getState();
+  const State& s = I.getState();
   I.system.realize(s, Stage::Velocity);
   out.time = s.getTime();
   const Transform& X = I.torso.getBodyTransform(s);
@@ -369,18 +471,18 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
 const JointCommand& CrawlerSystem::getInitialCommand() const { return impl_->initial_command; }
 
 double CrawlerSystem::calcEnergy() const {
-  const State& s = impl_->integrator->getState();
+  const State& s = impl_->getState();
   impl_->system.realize(s, Stage::Dynamics);
   return impl_->system.calcEnergy(s);
 }
 
 double CrawlerSystem::calcKineticEnergy() const {
-  const State& s = impl_->integrator->getState();
+  const State& s = impl_->getState();
   impl_->system.realize(s, Stage::Velocity);
   return impl_->system.calcKineticEnergy(s);
 }
 
-int CrawlerSystem::getNumMobilities() const { return impl_->integrator->getState().getNU(); }
+int CrawlerSystem::getNumMobilities() const { return impl_->getState().getNU(); }
 const RobotModel& CrawlerSystem::getModel() const { return impl_->model; }
 const PhysicsOptions& CrawlerSystem::getOptions() const { return impl_->options; }
 

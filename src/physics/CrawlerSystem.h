@@ -10,8 +10,26 @@
 
 namespace crawlsim {
 
+// How a step is taken. The default stays Simbody's integrator until the scenarios are
+// re-derived at a larger step (bench/RESULTS.md measures each).
+enum class Integrator {
+  // Simbody's SemiExplicitEulerIntegrator driven by stepTo(): explicit forces, so every
+  // damper needs c h / m < 2 (2 ms with the model's contact and servo damping).
+  SemiExplicitEuler,
+  // LinearlyImplicitEuler: semi-explicit Euler without the ODE bookkeeping, the damping of
+  // contact (normal, sticking friction), servos and stops taken at the end of the step.
+  ImplicitDamping,
+  // The same, their stiffness too (contact and friction springs, servo P gains, stops).
+  ImplicitSpringDamper,
+};
+// "semi-explicit-euler", "implicit-damping", "implicit-spring-damper".
+const char* getIntegratorName(Integrator integrator);
+// False if `name` is none of them.
+bool parseIntegrator(const std::string& name, Integrator& out);
+
 struct PhysicsOptions {
-  double step = 0.002;            // s, fixed step of the semi-explicit Euler integrator
+  double step = 0.002;            // s, fixed step
+  Integrator integrator = Integrator::SemiExplicitEuler;
   double stop_stiffness = 300;    // N·m/rad, joint-limit stops
   // s/rad, Hunt-Crossley dissipation of the stops. Its damping k d p grows with the
   // penetration p: at 2 ms, 0.5 made the elbow chatter on its stop at the torque limit

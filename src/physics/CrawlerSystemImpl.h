@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "physics/CrawlerSystem.h"
+#include "physics/LinearlyImplicitEuler.h"
 
 namespace crawlsim {
 
@@ -24,6 +25,8 @@ struct SphereContact {
   double depth = 0, normal_force = 0;
   SimTK::Vec3 point{0}, force{0};  // point on the ground plane; total force on the sphere
   SimTK::Vec3 slip_velocity{0};    // tangential velocity of the body point at the contact
+  bool pressing = false;           // normal force > 0 (not clamped): its damping acts
+  bool sticking = false;           // friction below the Coulomb cap: its spring and damper act
 };
 // `stretch` is the tangential spring's elongation (ground x, y) for stick-slip friction.
 SphereContact evalSphereContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
@@ -49,7 +52,14 @@ struct CrawlerSystem::Impl {
   JointCommand initial_command;
   SimTK::State state;
   long steps = 0;  // steps since initialize(): time = steps * step, no drift
+  // Exactly one of the two steps the state: Simbody's integrator (Integrator::
+  // SemiExplicitEuler; it owns the state) or the linearly implicit Euler (on `state`).
   std::unique_ptr<SimTK::SemiExplicitEulerIntegrator> integrator;
+  std::unique_ptr<LinearlyImplicitEuler> implicit;
+  const SimTK::State& getState() const { return integrator ? integrator->getState() : state; }
+  // The applied forces (gravity, joints, contact) and their derivatives, for `implicit`.
+  void calcForces(const SimTK::State& s, SimTK::Vector& mobility, SimTK::Vector_<SimTK::SpatialVec>& body,
+                  ForceJacobians& jac) const;
 
   // Mobilized body and coordinate of actuated joint n.
   const SimTK::MobilizedBody& jointBody(int n) const;

@@ -156,7 +156,7 @@ struct CrawlerView::Impl {
     for (int i = 0; i < kNumContactSites; ++i) shared.touching[i] = contact[i].touching;
   }
   // The integrator owns the current state (Impl::state is the one it started from).
-  const State& state() { return sim.physics().impl().integrator->getState(); }
+  const State& state() { return sim.physics().impl().getState(); }
 };
 
 bool CrawlerView::displayAvailable() {
