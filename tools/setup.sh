@@ -44,6 +44,8 @@ packages=(
   tmux
   # tests/slurm_sweep.sh: a single-node Slurm on localhost runs a sharded sweep as an array job
   slurm-wlm munge
+  # bench/compare_mujoco.sh: the MuJoCo 2.2.2 anchor crawler (bin/mj_crawl, built by its build.sh)
+  libmujoco-dev
 )
 
 missing=()
