@@ -46,6 +46,8 @@ packages=(
   slurm-wlm munge
   # crawlsim snapshot --size: sets the viewer's window to the size asked (it opens at 800x600)
   xdotool
+  # bench/compare_mujoco.sh: the MuJoCo 2.2.2 anchor crawler (bin/mj_crawl, built by its build.sh)
+  libmujoco-dev
 )
 
 missing=()
