@@ -70,7 +70,7 @@ endif()
 #   params     the registry of live tunables over the controller's parameters
 #   physics    the Simbody crawler; Simbody and its precompiled header stay private
 #   sim        one run: physics + controller + metrics, the step Runner, logs, summary
-#   viz        the 3D view (Simbody's visualizer of the physics system)
+#   viz        the 3D view: feeds the physics' visualizer what the run knows (marks, contacts)
 #   scripting  bindings/: the Lua sandbox, the scenario API, Lua model files
 #   app        the commands
 function(crawlsim_layer name)
@@ -95,7 +95,7 @@ add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp)
 crawlsim_layer(crawlsim_params)
 target_link_libraries(crawlsim_params PUBLIC crawlsim_control)
 
-add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp src/physics/LinearlyImplicitEuler.cpp)
+add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp src/physics/CrawlerVisualizer.cpp src/physics/LinearlyImplicitEuler.cpp)
 crawlsim_layer(crawlsim_physics)
 # Simbody through its imported targets (headers as -isystem: no warnings), private: no
 # header above this layer sees Simbody.
@@ -122,7 +122,7 @@ target_compile_definitions(crawlsim_sim PRIVATE CRAWLSIM_VERSION="${PROJECT_VERS
 
 add_library(crawlsim_viz STATIC src/viz/CrawlerView.cpp)
 crawlsim_layer(crawlsim_viz)
-target_link_libraries(crawlsim_viz PUBLIC crawlsim_sim PRIVATE SimTKsimbody SimTKmath SimTKcommon)
+target_link_libraries(crawlsim_viz PUBLIC crawlsim_sim)
 
 add_library(crawlsim_scripting STATIC
   bindings/LuaSandbox.cpp

@@ -16,6 +16,13 @@
 using namespace SimTK;
 
 namespace crawlsim {
+// The physics' Simbody objects, for this oracle test only (CrawlerSystem befriends it).
+struct CrawlerSystemTestAccess {
+  static CrawlerSystem::Impl& impl(CrawlerSystem& s) { return *s.impl_; }
+};
+}  // namespace crawlsim
+
+namespace crawlsim {
 namespace {
 
 constexpr double kG = 9.81;
@@ -220,7 +227,7 @@ TEST(LinearlyImplicitEuler, MassMatrixIsSimbodysCalcM) {
   opt.integrator = Integrator::ImplicitSpringDamper;
   CrawlerSystem sys(loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua"), opt);
   sys.initialize();
-  CrawlerSystem::Impl& I = sys.impl();
+  CrawlerSystem::Impl& I = CrawlerSystemTestAccess::impl(sys);
   State s = I.getState();
   I.torso.setQToFitTransform(s, Transform(Rotation(BodyRotationSequence, 0.4, XAxis, -0.3, YAxis, 0.7, ZAxis), Vec3(0.1, 0.2, 0.3)));
   for (int n = 0; n < kNumJoints; ++n)

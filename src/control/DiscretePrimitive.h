@@ -10,7 +10,8 @@ struct DiscreteState {
   double u = 0, v = 0;
 };
 
-// Advances exactly over h with g and gamma held: the closed form of REFERENCE.md §1.2
+// Advances exactly over h with g and gamma held: eq. 5's closed form for a held goal,
+// u(t) = g + (u0 - g + (v0 + gamma/2 (u0 - g)) t) exp(-gamma t / 2)
 // (no integration error, so any step size keeps the movement smooth).
 inline DiscreteState advanceDiscrete(DiscreteState s, double g, double gamma, double h) {
   double e0 = s.u - g;

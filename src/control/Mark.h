@@ -59,7 +59,7 @@ inline std::string explainMiss(const Mark& m, double reach_distance) {
 }
 
 struct ReachEvent {
-  enum class Kind { ReachStart, Touchdown, Reached, Released, SkippedUnsafe, Missed, Aborted };
+  enum class Kind { ReachStart, Touchdown, Reached, Released, SkippedUnsafe, Missed };
   Kind kind;
   double t = 0;
   std::string mark;
@@ -76,8 +76,8 @@ inline const char* toString(ReachEvent::Kind k) {
     case ReachEvent::Kind::Released: return "released";
     case ReachEvent::Kind::SkippedUnsafe: return "skipped_unsafe";
     case ReachEvent::Kind::Missed: return "missed";
-    default: return "aborted";
   }
+  return "?";  // unreachable: every kind is named above (-Wswitch checks it)
 }
 
 }  // namespace crawlsim

@@ -3,8 +3,8 @@
 // parameter registry (params/ParamRegistry.h) gives each a name, unit, range and help.
 namespace crawlsim {
 
-// Rhythmic primitive, eqs. 1-4. The paper prints no values; REFERENCE.md §1.1 gives a
-// starting point that we checked on the four coupled equations alone (tests/test_cpg.cpp).
+// Rhythmic primitive, eqs. 1-4. The paper prints no values; its authors' later crawling work
+// gives a starting point that we checked on the four coupled equations alone (tests/test_cpg.cpp).
 struct CpgParams {
   double mu = 0.3;         // amplitude (rad): step length; ~±0.36 rad with couplings on
   double k_stance = 27.4;  // stance stiffness: half-period pi/sqrt(k) ≈ 0.6 s

@@ -93,11 +93,11 @@ class CrawlerSystem {
   const RobotModel& getModel() const;
   const PhysicsOptions& getOptions() const;
 
-  // Gives the visualizer (or a test) access to the Simbody objects without the headers.
   struct Impl;
-  Impl& impl() { return *impl_; }
 
  private:
+  friend class CrawlerVisualizer;         // draws the Simbody system (physics layer)
+  friend struct CrawlerSystemTestAccess;  // oracle tests compare with Simbody's own results
   std::unique_ptr<Impl> impl_;
 };
 
