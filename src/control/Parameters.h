@@ -102,7 +102,7 @@ struct PlannerParams {
   // on single_mark.lua it took the mark one step later than the plain gait would have.
   double enabled = 0;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
-  double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, REFERENCE.md §3)
+  double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double max_rate = 0.5;     // 1/s: fastest change of that factor
 };

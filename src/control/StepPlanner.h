@@ -3,7 +3,7 @@
 // each pending mark, the planner lowers the oscillators' amplitude mu so the strides
 // shorten and the chosen hand's natural landing comes onto the mark; the discrete
 // primitive does the last correction. mu is the only lever: the stride saturates at
-// ~0.285 m above mu = 0.3 (REFERENCE.md §3), so a landing is moved forward by choosing a
+// ~0.285 m above mu = 0.3 (measured on the crawl), so a landing is moved forward by choosing a
 // later step and shortening the ones before, and it shrinks in proportion with mu
 // (0.195 m at 0.2). The change goes through the CPG's parameter (eqs. 1-4 smooth it) and
 // the scale returns to 1 once the reach has started. Idle (scale exactly 1) without marks.
@@ -62,7 +62,7 @@ class StepPlanner {
   }
 
  private:
-  static constexpr double kBaseStride = 0.285;  // m at mu = 0.3 (REFERENCE.md §3)
+  static constexpr double kBaseStride = 0.285;  // m at mu = 0.3 (measured on the crawl)
 
   double plan(const DecisionLayer::Context& ctx, DecisionLayer& d) {
     const auto& s = *ctx.sensors;
