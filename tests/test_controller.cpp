@@ -265,7 +265,7 @@ TEST(Controller, OnlineMuChangeIsSmooth) {
   }
 }
 
-// Every mark not reached says why (issue 12, CONTRACT.md `reason`) and gets a "missed"
+// Every mark not reached says why (issue 12, summary.json `reason`) and gets a "missed"
 // event once both hands have passed it: a mark 0.5 m to the side of the path is never
 // within decision.reach_distance of a natural landing.
 TEST(Controller, MissedMarkHasAReasonAndAnEvent) {

@@ -10,7 +10,7 @@ constexpr double kPredictStep = 0.002;   // s, CPG copy integrated to find stanc
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
 constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
 // m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
-// in swing can still reach back (REFERENCE.md's stride is 0.285 m).
+// in swing can still reach back (the crawl's stride is 0.285 m, measured).
 constexpr double kPassedBehind = 0.10;
 constexpr double kAnchorRateTau = 0.02;  // s, low-pass of the anchored goal's rate (a few IK updates)
 }  // namespace

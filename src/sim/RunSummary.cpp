@@ -31,7 +31,7 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
   ordered_json tds = ordered_json::array();
   for (const auto& td : m.touchdowns()) tds.push_back({{"limb", td.limb}, {"t", td.t}, {"x", td.x}, {"y", td.y}});
   j["touchdowns"] = tds;
-  // CONTRACT.md: every mark not reached says why.
+  // Every mark not reached says why (`reason`, a name scripts outside rely on).
   auto missReason = [&](const Mark& mk) {
     std::string r = explainMiss(mk, sim.controller().params().decision.reach_distance);
     if (m.fell() && !mk.passed && mk.miss.empty()) r = "the robot fell first (" + r + ")";
