@@ -8,3 +8,8 @@ target_compile_options(crawlsim_bench PRIVATE ${CRAWLSIM_WARNINGS})
 add_executable(urdf_crawl_posture urdf_crawl_posture.cpp)
 target_link_libraries(urdf_crawl_posture PRIVATE crawlsim_core)
 target_compile_options(urdf_crawl_posture PRIVATE ${CRAWLSIM_WARNINGS})
+
+# crawlsim_marks_bench: load time and RTF of a course of many marks (issue 14, part 5).
+add_executable(crawlsim_marks_bench marks_bench.cpp)
+target_link_libraries(crawlsim_marks_bench PRIVATE crawlsim_core)
+target_compile_options(crawlsim_marks_bench PRIVATE ${CRAWLSIM_WARNINGS})

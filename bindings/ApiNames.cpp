@@ -7,7 +7,7 @@ namespace crawlsim {
 const std::vector<ApiName>& apiNames() {
   static const std::vector<ApiName> names = {
       {"scenario", "scenario{ name=, duration=, seed=, model=, log_dt=, step= }", "the run's settings (at the top level)"},
-      {"mark", "mark{ id=, x=, y=, radius=0.03, hand= }", "a mark to put a hand on (m, ground frame)"},
+      {"mark", "mark{ id=, x=, y=, radius=0.03, hand=, from=0 }", "a mark to put a hand on (m, ground frame), in the run from time from (s)"},
       {"remove_mark", "remove_mark(id) -> boolean", "makes a mark inactive"},
       {"at", "at(t, fn)", "fn() once when simulated time reaches t (s)"},
       {"every", "every(dt, fn)", "fn() every dt seconds from now"},

@@ -13,6 +13,7 @@
 
 #include "LuaSandbox.h"
 #include "control/Mark.h"
+#include "control/MarkIndex.h"
 #include "control/Parameters.h"
 #include "sim/RunObserver.h"
 #include "sim/RunSummary.h"
@@ -120,10 +121,18 @@ class ScenarioApi : public RunObserver {
     bool fall_fired = false;
     double next_due = 1e300;
     long seq = 0;
+    // mark{ from = t }: marks that enter the run at t (in this order), not yet entered.
+    // Before it a mark is not in the run at all, so the run up to t is the mark-free one.
+    std::vector<Mark> timed_marks;
+    std::vector<double> timed_from;
+    double timed_next = 1e300;  // earliest timed_from
   };
   const RunState& getRunState() const { return run_; }
   void setRunState(const RunState& state) { run_ = state; }
-  void addMark(const Mark& m);
+  // from > now: the mark enters the run once the simulated time reaches `from`.
+  void addMark(const Mark& m, double from = 0);
+  // Moves the timed marks due now into the run (onStart and after each step's timers).
+  void enterDueMarks();
   bool removeMark(const std::string& id);
   Simulation* simulation() { return sim_; }
   ControllerParams& params() { return params_; }
@@ -141,6 +150,8 @@ class ScenarioApi : public RunObserver {
   ControllerParams& params_;
   ScenarioConfig config_;
   std::vector<Mark> pending_marks_;
+  MarkIndex pending_index_;  // ids of pending_marks_ (addMark's duplicate check)
+  MarkIndex timed_index_;    // ids of run_.timed_marks
   std::optional<std::uint64_t> seed_override_;
   Simulation* sim_ = nullptr;
   bool loading_ = false;

@@ -356,3 +356,32 @@ TEST(Sweep, WindowsThatDoNotFitTheRunSayWhy) {
   }
   EXPECT_NE(row.at("error").find("ends after the run (6 s)"), std::string::npos) << row.at("error");
 }
+
+// Points whose runs equal a shared mark-free prefix branch from one snapshot of it (issue
+// 14, part 4): results.csv is byte for byte the one of running every point from t = 0
+// (--no-branch), the prefix is really shared (branch times after the first steps), and a
+// point whose run calls Lua is not branched.
+TEST(Sweep, BranchedPointsGiveTheResultsOfUnbranchedRuns) {
+  const std::string sweep = std::string(CRAWLSIM_SOURCE_DIR) + "/tests/data/branch_sweep.lua";
+  const fs::path plain = fresh("branch_plain"), branched = fresh("branch_shared");
+  auto a = runCrawlsim("sweep " + sweep + " --out " + plain.string() + " --jobs 2 --no-branch");
+  ASSERT_EQ(a.code, 0) << a.output;
+  EXPECT_EQ(a.output.find("branched"), std::string::npos) << a.output;
+  auto b = runCrawlsim("sweep " + sweep + " --out " + branched.string() + " --jobs 2");
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_NE(b.output.find("27 of 28 point(s) branched from 2 shared prefix(es)"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("1 from t = 0: its run calls Lua (an at() or every() timer)"), std::string::npos) << b.output;
+  // The earliest branch is well into the run: the prefix is shared work, not t = 0.
+  const auto at = b.output.find("at t = ");
+  ASSERT_NE(at, std::string::npos) << b.output;
+  EXPECT_GT(std::stod(b.output.substr(at + 7)), 3.0) << b.output;
+  const std::string want = slurp(plain / "results.csv"), got = slurp(branched / "results.csv");
+  EXPECT_EQ(got, want);
+  // The comparison covers reached marks, missed ones and the windows' reasons.
+  const auto rows = readCsv(branched / "results.csv");
+  ASSERT_EQ(rows.size(), 28u);
+  long reached = 0, missed = 0;
+  for (const auto& r : rows) (r.at("reached") == "1" ? reached : missed)++;
+  EXPECT_GT(reached, 0);
+  EXPECT_GT(missed, 0);
+}

@@ -17,12 +17,15 @@ end
 -- For sweeps (scenarios/sweeps/): a mark for point p = { hand, dx, dy } placed dx forward
 -- and dy outward (+y for the left hand, -y for the right) of that hand's first natural
 -- landing after its fifth step (t > 4.5 s left, 5.0 s right) in the sweep's baseline crawl.
-function helpers.mark_near_landing(p, touchdowns)
+-- With `lead` (s) the mark enters the run that long before that landing (mark{ from = });
+-- the run before it is then the plain crawl's, which a sweep shares between its points.
+function helpers.mark_near_landing(p, touchdowns, lead)
   local limb, after = p.hand .. "_arm", (p.hand == "left") and 4.5 or 5.0
   for _, td in ipairs(touchdowns) do
     if td.limb == limb and td.t > after then
       local out = (p.hand == "left") and 1 or -1
-      mark{ id = "m", x = td.x + p.dx, y = td.y + out * p.dy, hand = p.hand }
+      local from = lead and math.max(0, td.t - lead) or 0
+      mark{ id = "m", x = td.x + p.dx, y = td.y + out * p.dy, hand = p.hand, from = from }
       return
     end
   end

@@ -82,6 +82,24 @@ RunOutcome ScenarioSession::runToEnd() {
   return out;
 }
 
+RunOutcome ScenarioSession::continueToEnd() {
+  RunOutcome out;
+  try {
+    if (!runner_->runUntil(config().duration)) {
+      out.exit_code = kExitInterrupted;
+      out.error = fmt::format("interrupted at t={:.3f} s", sim_->getTime());
+    }
+  } catch (const LuaError& e) {
+    out.exit_code = kExitBadInput;
+    out.error = e.what();
+  } catch (const SimulationDiverged& e) {
+    out.exit_code = kExitSimFailed;
+    out.error = e.what();
+  }
+  runner_->finish();
+  return out;
+}
+
 SessionSnapshot ScenarioSession::saveState() const { return SessionSnapshot{sim_->saveState(), api_.getRunState()}; }
 
 void ScenarioSession::restoreState(const SessionSnapshot& snapshot) {

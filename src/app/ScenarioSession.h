@@ -59,6 +59,9 @@ class ScenarioSession {
   // last, whatever happens): a Lua error ends it with 2, a divergence with 3, a stop
   // request (SIGINT) with 130.
   RunOutcome runToEnd();
+  // The same from the state the run is in now, without starting the runner again (no
+  // onStart: a run branched from a snapshot of another point's prefix goes on as it was).
+  RunOutcome continueToEnd();
 
   // The state of the run now / put back; reset() = back to the state right after open()
   // and the runner started again (at(0) timers, logs' first rows).

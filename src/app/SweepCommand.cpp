@@ -3,15 +3,18 @@
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <functional>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -22,6 +25,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
@@ -369,17 +373,45 @@ enum class PointMode {
   kFull,
 };
 
+// What a point's run is made of once its setup ran: a run whose scripting layer is inert
+// (no at()/every() timer, no on() handler, no rule replaced by Lua) never enters Lua while
+// it runs, so it is a function of these alone (the sweep runs no logs, and expectations are
+// not part of its record).
+struct PointSetup {
+  std::vector<Mark> marks;  // the marks in the run from t = 0, in order
+  std::vector<Mark> timed;  // mark{ from = t }: enter the run at timed_from
+  std::vector<double> timed_from;
+  ControllerParams params;
+  ScenarioConfig config;
+  std::string not_inert;    // empty: inert; else what runs Lua during the run
+};
+
 struct PointRun {
   ordered_json record;
   Baseline baseline;                 // kBaseline
   std::vector<std::string> unread;  // kSetupOnly: setup axes setup(point) did not read
+  PointSetup setup;                  // kSetupOnly
 };
 
-// Runs one scenario (the base, with the sweep's point applied) and returns its record.
-PointRun runPoint(const std::string& sweepFile, const SweepSpec& spec, long index, PointMode mode,
-                  const Baseline* baseline) {
-  PointRun out;
-  ScenarioSession session(spec.base);
+PointSetup describeSetup(ScenarioSession& session) {
+  PointSetup s;
+  ScenarioApi& api = session.api();
+  s.marks = api.pendingMarks();
+  s.timed = api.getRunState().timed_marks;
+  s.timed_from = api.getRunState().timed_from;
+  s.params = api.params();
+  s.config = session.config();
+  if (api.hasTimers()) s.not_inert = "an at() or every() timer";
+  else if (api.hasHandlers()) s.not_inert = "an on() handler";
+  for (int r = 0; r < ScenarioApi::kNumRules && s.not_inert.empty(); ++r)
+    if (api.ruleRef(r) != LUA_NOREF) s.not_inert = std::string("rules.") + ScenarioApi::ruleNames()[r];
+  return s;
+}
+
+// Opens the base scenario with the sweep's point applied: its live parameters and, unless
+// kBaseline, its setup(point). Throws LuaError.
+void openPoint(ScenarioSession& session, const std::string& sweepFile, const SweepSpec& spec, long index,
+               PointMode mode, const Baseline* baseline, PointRun& out) {
   LuaSandbox& lua = session.lua();
   installSweepGlobals(lua.get());
   lua_State* L = lua.get();
@@ -442,18 +474,11 @@ PointRun runPoint(const std::string& sweepFile, const SweepSpec& spec, long inde
   };
   std::string error;
   if (session.open(open, error) != kExitOk) throw LuaError(error);
-  if (mode == PointMode::kSetupOnly) return out;
-  Simulation& sim = session.sim();
-  if (recordBaseline) sim.controller().decision().marks().clear();  // the baseline crawls without marks
-  const RunOutcome outcome = session.runToEnd();
-  if (outcome.error) error = *outcome.error;
+}
+
+// The outcome columns of a finished point run (rec holds its axis values already).
+void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& error, const Baseline* baseline) {
   const auto& met = sim.metrics();
-  if (recordBaseline) {
-    if (!error.empty()) throw std::runtime_error(error);
-    out.baseline.touchdowns = met.touchdowns();
-    for (double t = 0; t <= sim.getTime() + 1e-9; t += 0.01) out.baseline.travel.emplace_back(t, met.distanceBetween(0, t));
-    return out;
-  }
   const double tRun = sim.getTime();
   const auto& marks = sim.controller().decision().marks();
   const Mark* m = marks.empty() ? nullptr : &marks.front();
@@ -525,6 +550,31 @@ PointRun runPoint(const std::string& sweepFile, const SweepSpec& spec, long inde
   std::string all;
   for (const auto& w : why) all += (all.empty() ? "" : "; ") + w;
   rec["error"] = all.empty() ? ordered_json(nullptr) : ordered_json(all);
+}
+
+// Runs one scenario (the base, with the sweep's point applied) and returns its record.
+PointRun runPoint(const std::string& sweepFile, const SweepSpec& spec, long index, PointMode mode,
+                  const Baseline* baseline) {
+  PointRun out;
+  ScenarioSession session(spec.base);
+  openPoint(session, sweepFile, spec, index, mode, baseline, out);
+  if (mode == PointMode::kSetupOnly) {
+    out.setup = describeSetup(session);
+    return out;
+  }
+  Simulation& sim = session.sim();
+  const bool recordBaseline = mode == PointMode::kBaseline;
+  if (recordBaseline) sim.controller().decision().marks().clear();  // the baseline crawls without marks
+  const RunOutcome outcome = session.runToEnd();
+  const std::string error = outcome.error.value_or("");
+  const auto& met = sim.metrics();
+  if (recordBaseline) {
+    if (!error.empty()) throw std::runtime_error(error);
+    out.baseline.touchdowns = met.touchdowns();
+    for (double t = 0; t <= sim.getTime() + 1e-9; t += 0.01) out.baseline.travel.emplace_back(t, met.distanceBetween(0, t));
+    return out;
+  }
+  recordOutcome(out.record, sim, error, baseline);
   return out;
 }
 
@@ -670,6 +720,75 @@ void parallelFor(std::size_t n, int jobs, Fn fn) {
   for (auto& th : pool) th.join();
 }
 
+// parallelFor with fn(k, worker): worker is the thread's number, for state a thread keeps
+// between its k (each thread takes the next k, so a thread's k increase).
+template <class Fn>
+void parallelForWorkers(std::size_t n, int jobs, Fn fn) {
+  std::atomic<int> nextWorker{0};
+  const int threads = std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, n)));
+  std::vector<std::atomic<int>> ids(static_cast<std::size_t>(threads));
+  for (auto& id : ids) id = -1;
+  parallelFor(n, jobs, [&](std::size_t k) {
+    thread_local std::vector<std::atomic<int>>* owner = nullptr;
+    thread_local int mine = -1;
+    if (owner != &ids) owner = &ids, mine = nextWorker++;
+    fn(k, mine);
+  });
+}
+
+// --- Sweeps that share work (issue 14, part 4) ---------------------------------------
+// A group's prefix: the base scenario with the group's live-parameter values, without
+// setup(point). A point of the group whose setup only laid marks that enter the run later
+// (mark{ from = t }), whose run is inert (PointSetup: Lua never runs in it) and whose
+// parameters and scenario{} are the prefix's, runs exactly as the prefix until the step at
+// which its first mark enters: before it the marks are not in the run at all. So it goes
+// on from the prefix's state at that step, its marks added there as its own run adds them.
+struct Branch {
+  std::size_t group = 0;    // index into the groups
+  bool branched = false;
+  std::vector<Mark> extra;  // its timed marks, in order
+  std::vector<double> extra_from;
+  double first_from = INFINITY;  // the earliest: the prefix is shared up to it
+};
+
+struct PrefixGroup {
+  long rep = 0;               // a point with the group's live values (its baseline's)
+  PointSetup prefix;          // the prefix as opened
+  std::vector<long> members;  // indices into todo of its branchable points
+};
+
+// Why a point cannot branch from its group's prefix; empty when it can.
+std::string branchBlocker(const PointSetup& point, const PointSetup& prefix) {
+  if (!prefix.not_inert.empty()) return "the base scenario's run calls Lua (" + prefix.not_inert + ")";
+  if (!point.not_inert.empty()) return "its run calls Lua (" + point.not_inert + ")";
+  if (!prefix.timed.empty()) return "the base scenario lays marks with from =";
+  static_assert(std::is_trivially_copyable_v<ControllerParams> && sizeof(ControllerParams) % sizeof(double) == 0,
+                "ControllerParams is compared as bytes (doubles only, no padding)");
+  if (std::memcmp(&point.params, &prefix.params, sizeof(ControllerParams)) != 0) return "its setup changed a parameter";
+  const ScenarioConfig& a = point.config;
+  const ScenarioConfig& b = prefix.config;
+  if (a.duration != b.duration || a.step != b.step || a.seed != b.seed || a.model != b.model || a.log_dt != b.log_dt)
+    return "its setup changed scenario{}";
+  bool same = point.marks.size() == prefix.marks.size();
+  for (std::size_t i = 0; same && i < prefix.marks.size(); ++i) {
+    const Mark& m = point.marks[i];
+    const Mark& n = prefix.marks[i];
+    same = m.id == n.id && m.x == n.x && m.y == n.y && m.radius == n.radius && m.hand == n.hand;
+  }
+  if (!same) return "its setup lays marks from t = 0 (mark{ from = t } lets the run before t be shared)";
+  return "";
+}
+
+// Opens a group's prefix, started (the runner's onStart done, as runToEnd would).
+std::unique_ptr<ScenarioSession> openPrefix(const std::string& sweepFile, const SweepSpec& spec, long rep,
+                                            const Baseline* baseline) {
+  auto session = std::make_unique<ScenarioSession>(spec.base);
+  PointRun scratch;
+  openPoint(*session, sweepFile, spec, rep, PointMode::kBaseline, baseline, scratch);
+  session->runner().start();
+  return session;
+}
+
 }  // namespace
 
 int runSweep(const SweepRequest& req) {
@@ -781,9 +900,12 @@ int runSweep(const SweepRequest& req) {
   std::map<std::string, long> readBy;  // setup axis -> points whose setup read it
   for (const auto& a : spec.axes)
     if (!a.live()) readBy[a.name] = 0;
+  std::vector<PointSetup> setups(todo.size());
   parallelFor(todo.size(), jobs, [&](std::size_t k) {
     try {
-      const auto unread = runPoint(req.sweep_file, spec, todo[k], PointMode::kSetupOnly, baselineFor(todo[k])).unread;
+      PointRun dry = runPoint(req.sweep_file, spec, todo[k], PointMode::kSetupOnly, baselineFor(todo[k]));
+      const auto& unread = dry.unread;
+      setups[k] = std::move(dry.setup);
       std::lock_guard<std::mutex> lock(ioMutex);
       for (auto& [name, n] : readBy)
         if (std::find(unread.begin(), unread.end(), name) == unread.end()) ++n;
@@ -802,12 +924,165 @@ int runSweep(const SweepRequest& req) {
     writeManifest(out, spec.name, inputs, names, total, kept);
     return kExitBadInput;
   }
+  // Shared prefixes: per live-parameter combination, the points that may branch from it.
+  // Each thread that runs points of a group runs its prefix once, so a group of fewer
+  // than jobs + 2 points gains nothing and runs from t = 0.
+  std::vector<Branch> branches(todo.size());
+  std::vector<PrefixGroup> groups;
+  std::map<std::string, long> blockers;  // why points did not branch -> how many
+  if (req.branch && !todo.empty()) {
+    std::map<std::vector<double>, std::size_t> groupOf;
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      const auto live = liveValues(spec, pointValues(spec, todo[k]));
+      auto [it, added] = groupOf.emplace(live, groups.size());
+      if (added) groups.push_back(PrefixGroup{todo[k], {}, {}});
+      branches[k].group = it->second;
+    }
+    parallelFor(groups.size(), jobs, [&](std::size_t gi) {  // each prefix as opened, for the comparison
+      try {
+        auto session = openPrefix(req.sweep_file, spec, groups[gi].rep, baselineFor(groups[gi].rep));
+        groups[gi].prefix = describeSetup(*session);
+      } catch (const std::exception& e) {
+        groups[gi].prefix.not_inert = std::string("its prefix did not open: ") + e.what();
+      }
+    });
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      PrefixGroup& g = groups[branches[k].group];
+      const std::string why = branchBlocker(setups[k], g.prefix);
+      if (!why.empty()) {
+        ++blockers[why];
+        continue;
+      }
+      Branch& b = branches[k];
+      b.extra = setups[k].timed;
+      b.extra_from = setups[k].timed_from;
+      for (double f : b.extra_from) b.first_from = std::min(b.first_from, f);
+      g.members.push_back(static_cast<long>(k));
+    }
+    for (auto& g : groups) {
+      if (static_cast<long>(g.members.size()) < jobs + 2) {
+        if (!g.members.empty()) blockers["fewer points share its prefix than --jobs + 2"] += static_cast<long>(g.members.size());
+        g.members.clear();
+      }
+      for (long k : g.members) branches[static_cast<std::size_t>(k)].branched = true;
+    }
+  }
+  // Branched points by group and branch time (a thread's prefix only moves forward), then
+  // the others.
+  std::vector<std::size_t> order(todo.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const Branch& x = branches[a];
+    const Branch& y = branches[b];
+    if (x.branched != y.branched) return x.branched;
+    if (!x.branched) return false;
+    return x.group != y.group ? x.group < y.group : x.first_from < y.first_from;
+  });
+  long branched = 0;
+  double firstBranch = INFINITY, lastBranch = 0;
+  for (const auto& b : branches) {
+    if (!b.branched) continue;
+    ++branched;
+    const double t = std::min(b.first_from, spec.duration > 0 ? spec.duration : b.first_from);
+    firstBranch = std::min(firstBranch, t);
+    lastBranch = std::max(lastBranch, t);
+  }
+  struct Worker {
+    std::unique_ptr<ScenarioSession> session;
+    std::size_t group = 0;
+    double before = -INFINITY;  // the session's time one step before now (-inf at t = 0)
+  };
+  std::vector<Worker> workers(static_cast<std::size_t>(jobs));
+  // A branched point: its thread's prefix of the group moved on to the step at which the
+  // point's first mark enters (the same test as ScenarioApi::enterDueMarks); then a fork
+  // of this process lays the point's marks there through the API (due ones enter, later
+  // ones wait), runs the rest and sends back the record, while the prefix stays as it was
+  // for the thread's next point. A forked copy is the prefix's state bit for bit; putting
+  // a saved state back re-initializes the integrator, which is not (it moved one point's
+  // speed in the 5th digit).
+  auto runBranched = [&](std::size_t k, int w) {
+    const long idx = todo[k];
+    const Branch& b = branches[k];
+    Worker& W = workers[static_cast<std::size_t>(w)];
+    // The session is at this point's branch step or before it unless one step ago the
+    // point's first mark would already have entered.
+    if (!W.session || W.group != b.group || !(W.before + 1e-9 < b.first_from)) {
+      W.session.reset();
+      W.session = openPrefix(req.sweep_file, spec, groups[b.group].rep, baselineFor(idx));
+      W.group = b.group;
+      W.before = -INFINITY;
+    }
+    ScenarioSession& S = *W.session;
+    Simulation& sim = S.sim();
+    const long last = std::lround(S.config().duration / sim.getStepSize());
+    while (sim.getStepCount() < last && sim.getTime() + 1e-9 < b.first_from) {
+      W.before = sim.getTime();
+      S.runner().step();
+    }
+    for (const Mark& m : b.extra)
+      if (sim.controller().decision().findMark(m.id) >= 0)
+        throw std::runtime_error("mark id '" + m.id + "' of the point is also the base's");
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe() failed");
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]), ::close(fds[1]);
+      throw std::runtime_error("fork() failed");
+    }
+    if (pid == 0) {  // the copy: only this thread, no Lua, no locks of the others taken
+      ::close(fds[0]);
+      std::string text;
+      try {
+        for (std::size_t i = 0; i < b.extra.size(); ++i) S.api().addMark(b.extra[i], b.extra_from[i]);
+        const RunOutcome outcome = S.continueToEnd();
+        ordered_json rec = axisRecord(spec, idx);
+        recordOutcome(rec, sim, outcome.error.value_or(""), baselineFor(idx));
+        text = rec.dump();
+      } catch (const std::exception& e) {
+        text = std::string("!") + e.what();
+      }
+      for (std::size_t off = 0; off < text.size();) {
+        const ssize_t n = ::write(fds[1], text.data() + off, text.size() - off);
+        if (n <= 0) ::_exit(3);
+        off += static_cast<std::size_t>(n);
+      }
+      ::_exit(0);
+    }
+    ::close(fds[1]);
+    std::string text;
+    char buf[4096];
+    for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;) {
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        break;
+      }
+      text.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fds[0]);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || text.empty())
+      throw std::runtime_error("the branched run of the point ended abnormally");
+    if (text[0] == '!') throw std::runtime_error(text.substr(1));
+    return ordered_json::parse(text);
+  };
   const auto t0 = std::chrono::steady_clock::now();
-  parallelFor(todo.size(), jobs, [&](std::size_t k) {
+  parallelForWorkers(todo.size(), jobs, [&](std::size_t o, int w) {
+    const std::size_t k = order[o];
     const long idx = todo[k];
     ordered_json rec;
     try {
-      rec = runPoint(req.sweep_file, spec, idx, PointMode::kFull, baselineFor(idx)).record;
+      if (branches[k].branched) {
+        try {
+          rec = runBranched(k, w);
+        } catch (const std::exception&) {
+          workers[static_cast<std::size_t>(w)].session.reset();
+          throw;
+        }
+      } else {
+        rec = runPoint(req.sweep_file, spec, idx, PointMode::kFull, baselineFor(idx)).record;
+      }
     } catch (const std::exception& e) {
       fail(fmt::format("point {}: {}", idx, e.what()));
       return;
@@ -835,6 +1110,15 @@ int runSweep(const SweepRequest& req) {
   std::cout << fmt::format("{}: {} points in this shard ({} already done, {} run) -> {}", spec.name, mine, done,
                            finished.load(), (out / "results.csv").string())
             << std::endl;
+  if (req.branch && !req.quiet && !todo.empty()) {
+    std::string msg = fmt::format("crawlsim: {} of {} point(s) branched from {} shared prefix(es)", branched,
+                                  todo.size(), std::count_if(groups.begin(), groups.end(), [](const PrefixGroup& g) {
+                                    return !g.members.empty();
+                                  }));
+    if (branched > 0) msg += fmt::format(" at t = {:.3f}..{:.3f} s", firstBranch, lastBranch);
+    for (const auto& [why, n] : blockers) msg += fmt::format("; {} from t = 0: {}", n, why);
+    std::cerr << msg << "\n";
+  }
   if (windowNotes > 0)
     std::cerr << fmt::format("crawlsim: {} point(s): the speed window after the reach does not fit in the run "
                              "(columns empty, reason in `error`); a longer duration evaluates it\n",

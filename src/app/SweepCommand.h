@@ -15,6 +15,9 @@ struct SweepRequest {
   int shard_index = 1;     // 1-based
   int shard_count = 1;
   bool quiet = false;
+  // Points whose runs equal a shared mark-free prefix up to some step branch from one
+  // snapshot of it (same results.csv); false runs every point from t = 0.
+  bool branch = true;
 };
 
 int runSweep(const SweepRequest& request);

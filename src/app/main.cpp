@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   sweepCmd->add_option("--jobs", sweep.jobs, "Parallel runs (default: all cores)")->check(integerIn(1, 256));
   sweepCmd->add_option("--shard", shard, "Run only the I-th of N disjoint slices, as I/N")->check(shardSpec(100000));
   sweepCmd->add_flag("--quiet", sweep.quiet, "No progress bar");
+  bool noBranch = false;
+  sweepCmd->add_flag("--no-branch", noBranch,
+                     "Run every point from t = 0 (by default points branch from a shared mark-free prefix; same results)");
   std::vector<std::string> mergeDirs;
   std::string mergeOut;
   auto* mergeCmd = app.add_subcommand("sweep-merge", "Join the output folders of sweep shards");
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
       std::cerr << "crawlsim: --shard must be I/N, got '" << shard << "'\n";
       return kExitBadInput;
     }
+    sweep.branch = !noBranch;
     return runSweep(sweep);
   }
   if (mergeCmd->parsed()) return mergeSweeps(mergeDirs, mergeOut);

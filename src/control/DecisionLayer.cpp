@@ -59,6 +59,7 @@ void DecisionLayer::reset() {
   calibrated_steps_ = {};
   onset_cache_t_ = {-1, -1};
   events_.clear();
+  passed_front_.clear();  // every mark is to be passed again
   for (auto& m : marks_) {
     Mark fresh;
     fresh.id = m.id, fresh.x = m.x, fresh.y = m.y, fresh.radius = m.radius, fresh.hand = m.hand;
@@ -68,18 +69,43 @@ void DecisionLayer::reset() {
 
 int DecisionLayer::addMark(const Mark& m) {
   marks_.push_back(m);
+  mark_index_.sync(marks_);  // O(1) per mark, at load: a run's first step does not build the index
+  passed_front_.sync(marks_);
   return static_cast<int>(marks_.size()) - 1;
 }
 
+int DecisionLayer::findMark(const std::string& id) const {
+  mark_index_.sync(marks_);
+  return mark_index_.findId(id);
+}
+
 bool DecisionLayer::removeMark(const std::string& id) {
-  for (std::size_t i = 0; i < marks_.size(); ++i) {
-    if (marks_[i].id != id) continue;
-    for (auto& t : tasks_)
-      if (t.mark == static_cast<int>(i)) t = HandTask{};
-    marks_[i].active = false;
-    return true;
-  }
-  return false;
+  const int i = findMark(id);
+  if (i < 0) return false;
+  for (auto& t : tasks_)
+    if (t.mark == i) t = HandTask{};
+  marks_[i].active = false;
+  return true;
+}
+
+// A scan judges the marks near the robot, not the whole course (issue 14): those within
+// the judge radius of the hand's predicted landing. The default isReachable takes none
+// beyond decision.reach_distance, so it decides as a scan of all marks did; the radius is
+// wider so that a missed mark's closest landing (its reason, explainMiss) is still
+// recorded out to well past the "never near the path" distance of 2.5 reach distances.
+double DecisionLayer::calcJudgeRadius() const { return std::max(0.6, 2.5 * p_->decision.reach_distance + 0.1); }
+
+const std::vector<int>& DecisionLayer::findCandidates(const Context& ctx, Hand h) {
+  candidates_.clear();
+  mark_index_.sync(marks_);
+  if (mark_index_.size() == 0) return candidates_;
+  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+  const Eigen::Vector2d bias = getLandingBias(ctx, h);
+  const Eigen::Vector2d centre(land.x() + bias.x(), land.y() + bias.y());
+  scan_landing_[static_cast<int>(h)] = centre;
+  scan_t_[static_cast<int>(h)] = ctx.t;
+  mark_index_.queryDisc(centre.x(), centre.y(), MarkIndex::withSlack(calcJudgeRadius()), candidates_);
+  return candidates_;
 }
 
 std::vector<ReachEvent> DecisionLayer::takeEvents() {
@@ -221,12 +247,17 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
 }
 
 void DecisionLayer::trackClosestLanding(const Context& ctx, Mark& m, Hand h) {
-  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-  const Eigen::Vector2d bias = getLandingBias(ctx, h);
-  const double d = std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y);
+  Eigen::Vector2d landing = scan_landing_[static_cast<int>(h)];  // this scan's (findCandidates)
+  if (scan_t_[static_cast<int>(h)] != ctx.t) {
+    const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+    const Eigen::Vector2d bias = getLandingBias(ctx, h);
+    landing = Eigen::Vector2d(land.x() + bias.x(), land.y() + bias.y());
+  }
+  const double d = std::hypot(landing.x() - m.x, landing.y() - m.y);
   if (m.closest_landing_m >= 0 && d >= m.closest_landing_m) return;
   m.closest_landing_m = d;
-  m.ik_reachable_at_closest = solveReachIk(h, calcMarkInTorso(ctx, m, h)).reachable;
+  // explainMiss reads the IK only for a closest landing within reach: solved only then.
+  m.ik_reachable_at_closest = d <= p_->decision.reach_distance && solveReachIk(h, calcMarkInTorso(ctx, m, h)).reachable;
 }
 
 void DecisionLayer::updatePassedMarks(const Context& ctx) {
@@ -234,14 +265,29 @@ void DecisionLayer::updatePassedMarks(const Context& ctx) {
   // heading: no natural landing can come back to it.
   const auto& s = *ctx.sensors;
   const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
-  for (auto& m : marks_) {
-    if (!m.active || m.reached || m.passed) continue;
-    const int mi = static_cast<int>(&m - marks_.data());
-    if (tasks_[0].mark == mi || tasks_[1].mark == mi) continue;
+  // Only marks that can be behind both hands are looked at (MarkFront, by x): heading
+  // within 60 deg of +x, a mark behind has x below the bound; otherwise all of them.
+  double xMax = INFINITY;
+  if (fwd.x() > 0.5) {
+    for (const auto& hp : s.hand_position)
+      xMax = std::min(xMax, (-kPassedBehind + fwd.dot(hp.head<2>()) + std::abs(fwd.y()) * passed_front_.getMaxAbsY()) / fwd.x());
+    xMax += 1e-9 * (1 + std::abs(xMax));  // the bound only prunes: the exact test below decides
+  }
+  passed_now_.clear();
+  passed_front_.sync(marks_);
+  passed_front_.visitBelow(xMax, [&](int mi) {
+    const Mark& m = marks_[mi];
+    if (!m.active || m.reached || m.passed) return true;
+    if (tasks_[0].mark == mi || tasks_[1].mark == mi) return false;
     bool behind = true;
     for (const auto& hp : s.hand_position)
       behind = behind && fwd.dot(Eigen::Vector2d(m.x - hp.x(), m.y - hp.y())) < -kPassedBehind;
-    if (!behind) continue;
+    if (behind) passed_now_.push_back(mi);
+    return behind;
+  });
+  std::sort(passed_now_.begin(), passed_now_.end());  // events in mark order, as a scan of all gave them
+  for (const int mi : passed_now_) {
+    Mark& m = marks_[mi];
     m.passed = true;
     if (m.miss.empty()) m.miss = explainMiss(m, p_->decision.reach_distance);
     emit(ReachEvent::Kind::Missed, ctx.t, m, m.used_hand.value_or(m.hand.value_or(Hand::Left)), 0, m.miss);
@@ -366,17 +412,17 @@ void DecisionLayer::update(const Context& ctx, double dt) {
       if (!canStartReach(ctx, h)) continue;
       int best = -1;
       double bestD = INFINITY;
-      for (std::size_t i = 0; i < marks_.size(); ++i) {
+      for (const int i : findCandidates(ctx, h)) {
         const Mark& m = marks_[i];
         if (!m.active || m.reached || m.passed) continue;
-        if (tasks_[1 - hi].mark == static_cast<int>(i)) continue;
+        if (tasks_[1 - hi].mark == i) continue;
         const auto& refused = refused_this_swing_[hi];
-        if (std::find(refused.begin(), refused.end(), static_cast<int>(i)) != refused.end()) continue;
+        if (std::find(refused.begin(), refused.end(), i) != refused.end()) continue;
         if (chooseHand(ctx, m) != h) continue;
         trackClosestLanding(ctx, marks_[i], h);
         if (!isReachable(ctx, m, h)) continue;
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
-        if (d < bestD) bestD = d, best = static_cast<int>(i);
+        if (d < bestD) bestD = d, best = i;
       }
       if (best < 0) continue;
       std::string detail;

@@ -10,6 +10,7 @@
 #include "control/ArmKinematics.h"
 #include "control/Cpg.h"
 #include "control/Mark.h"
+#include "control/MarkIndex.h"
 #include "control/Parameters.h"
 #include "control/SupportPolygon.h"
 #include "model/RobotSensors.h"
@@ -61,6 +62,8 @@ class DecisionLayer {
   bool removeMark(const std::string& id);
   std::vector<Mark>& marks() { return marks_; }
   const std::vector<Mark>& marks() const { return marks_; }
+  // Index in marks() of the mark with this id, -1 if none; O(1) (MarkIndex).
+  int findMark(const std::string& id) const;
 
   // Runs the rules after the primitives advanced by dt to ctx.t.
   void update(const Context& ctx, double dt);
@@ -150,7 +153,17 @@ class DecisionLayer {
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
   mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};
   mutable std::array<double, 2> onset_cache_t_{{-1, -1}};
+  // The marks a scan judges: within calcJudgeRadius() of the hand's predicted landing,
+  // ascending (the order of a scan of all marks: ties go to the earlier mark as before).
+  const std::vector<int>& findCandidates(const Context& ctx, Hand h);
+  double calcJudgeRadius() const;
   std::vector<Mark> marks_;
+  mutable MarkIndex mark_index_;  // synced lazily with marks_ (marks() may append)
+  MarkFront passed_front_;        // marks still to be passed (updatePassedMarks)
+  std::vector<int> passed_now_;
+  std::vector<int> candidates_;
+  std::array<Eigen::Vector2d, 2> scan_landing_{};  // findCandidates' landing + bias, per hand at scan_t_
+  std::array<double, 2> scan_t_{{-1, -1}};
   std::vector<ReachEvent> events_;
 };
 

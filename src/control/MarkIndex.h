@@ -1,0 +1,171 @@
+#pragma once
+// Marks found by position and by id without looking at all of them (issue 14, part 5): a
+// course of 100 000 marks costs a step what a course of ten does. A uniform grid over the
+// ground (cell -> indices of the marks whose centre lies in it) answers "which marks are
+// within r of this point", a hash of ids answers "is this id taken".
+//
+// The index does not own the marks: it indexes a std::vector<Mark> by position in it.
+// sync() brings it up to date in O(1) per mark appended since the last call, and rebuilds
+// it when the vector shrank or was replaced (its last indexed mark has another id). Moving
+// a mark in place is not seen: marks are never moved (Mark.h: the outcome changes, the
+// position does not).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <set>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "control/Mark.h"
+
+namespace crawlsim {
+
+class MarkIndex {
+ public:
+  // About the reach distance (0.12 m default): a query disc touches at most 4 cells, and a
+  // cell of a dense course (10 marks per m^2 of ground) holds a few marks.
+  static constexpr double kCell = 0.25;  // m
+
+  // A query radius a hair larger than r, so that a disc test done elsewhere with the same
+  // formula (hypot(cx - x, cy - y) <= r) can never keep a mark the index left out.
+  static double withSlack(double r) { return r * (1 + 1e-12) + 1e-12; }
+
+  void clear() {
+    cells_.clear();
+    ids_.clear();
+    count_ = 0;
+    last_id_.clear();
+  }
+
+  void sync(const std::vector<Mark>& marks) {
+    if (marks.size() < count_ || (count_ > 0 && marks[count_ - 1].id != last_id_)) clear();
+    for (std::size_t i = count_; i < marks.size(); ++i) add(marks[i], static_cast<int>(i));
+    count_ = marks.size();
+    if (count_ > 0) last_id_ = marks[count_ - 1].id;
+  }
+
+  std::size_t size() const { return count_; }
+
+  // Index of the first mark with this id, -1 if none (as of the last sync).
+  int findId(const std::string& id) const {
+    const auto it = ids_.find(id);
+    return it == ids_.end() ? -1 : it->second;
+  }
+
+  // Appends to `out`, in ascending order, the indices of the marks with
+  // std::hypot(cx - x, cy - y) <= r (never a mark with a non-finite position).
+  void queryDisc(double cx, double cy, double r, std::vector<int>& out) const {
+    if (!(r >= 0) || !std::isfinite(cx) || !std::isfinite(cy) || cells_.empty()) return;
+    const std::size_t first = out.size();
+    auto take = [&](const std::vector<int>& ids, const std::vector<Point>& pts) {
+      for (std::size_t k = 0; k < ids.size(); ++k)
+        if (std::hypot(cx - pts[k].x, cy - pts[k].y) <= r) out.push_back(ids[k]);
+    };
+    const std::int64_t x0 = cellOf(cx - r), x1 = cellOf(cx + r), y0 = cellOf(cy - r), y1 = cellOf(cy + r);
+    const double span = (static_cast<double>(x1 - x0) + 1) * (static_cast<double>(y1 - y0) + 1);
+    if (span > static_cast<double>(cells_.size())) {  // a disc wider than the course: every cell
+      for (const auto& [key, cell] : cells_) take(cell.ids, cell.points);
+    } else {
+      for (std::int64_t ix = x0; ix <= x1; ++ix)
+        for (std::int64_t iy = y0; iy <= y1; ++iy) {
+          const auto it = cells_.find(key(ix, iy));
+          if (it != cells_.end()) take(it->second.ids, it->second.points);
+        }
+    }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  }
+
+ private:
+  struct Point {
+    double x, y;
+  };
+  struct Cell {
+    std::vector<int> ids;       // indices into the marks, ascending (appended in order)
+    std::vector<Point> points;  // their centres, side by side: a query reads no Mark
+  };
+
+  // Cells are clamped to a 32-bit range (+-5e8 m at 0.25 m): the key stays one-to-one, and
+  // a mark beyond sits in an edge cell, still found by the exact distance test.
+  static std::int64_t cellOf(double v) {
+    constexpr double kLimit = 2147483000.0;
+    return static_cast<std::int64_t>(std::floor(std::clamp(v / kCell, -kLimit, kLimit)));
+  }
+  static std::uint64_t key(std::int64_t ix, std::int64_t iy) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(static_cast<std::int32_t>(ix))) << 32) |
+           static_cast<std::uint32_t>(static_cast<std::int32_t>(iy));
+  }
+
+  void add(const Mark& m, int i) {
+    ids_.emplace(m.id, i);  // the first of a repeated id wins, as a front-to-back scan finds it
+    if (!std::isfinite(m.x) || !std::isfinite(m.y)) return;  // within no disc
+    Cell& c = cells_[key(cellOf(m.x), cellOf(m.y))];
+    c.ids.push_back(i);
+    c.points.push_back({m.x, m.y});
+  }
+
+  std::unordered_map<std::uint64_t, Cell> cells_;
+  std::unordered_map<std::string, int> ids_;
+  std::size_t count_ = 0;
+  std::string last_id_;
+};
+
+// The marks still to be passed, by x: which marks may lie behind a line across the course
+// (the decision layer's "passed" test, both hands kPassedBehind ahead of the mark along the
+// heading) without looking at those ahead. A mark leaves it (retire) once inactive, reached
+// or passed, which it stays until the decision layer's reset(), which clears this. sync()
+// follows the marks as MarkIndex does.
+class MarkFront {
+ public:
+  void clear() {
+    live_.clear();
+    odd_.clear();
+    count_ = 0;
+    last_id_.clear();
+    max_abs_y_ = 0;
+  }
+
+  void sync(const std::vector<Mark>& marks) {
+    if (marks.size() < count_ || (count_ > 0 && marks[count_ - 1].id != last_id_)) clear();
+    for (std::size_t i = count_; i < marks.size(); ++i) {
+      const Mark& m = marks[i];
+      if (!m.active || m.reached || m.passed) continue;
+      const int k = static_cast<int>(i);
+      if (!std::isfinite(m.x) || !std::isfinite(m.y)) {
+        odd_.push_back(k);  // always looked at: the caller's exact test decides
+        continue;
+      }
+      live_.emplace(m.x, k);
+      max_abs_y_ = std::max(max_abs_y_, std::abs(m.y));
+    }
+    count_ = marks.size();
+    if (count_ > 0) last_id_ = marks[count_ - 1].id;
+  }
+
+  // An upper bound of |y| over the marks still to be passed.
+  double getMaxAbsY() const { return max_abs_y_; }
+
+  // fn(i) for every mark still to be passed with x < x_max (all of them for x_max = +inf)
+  // and every one with a non-finite position; fn returns true to retire the mark.
+  template <class Fn>
+  void visitBelow(double x_max, Fn fn) {
+    for (auto it = live_.begin(); it != live_.end() && !(it->first >= x_max);) {
+      if (fn(it->second)) it = live_.erase(it);
+      else ++it;
+    }
+    for (std::size_t k = 0; k < odd_.size();) {
+      if (fn(odd_[k])) odd_.erase(odd_.begin() + static_cast<std::ptrdiff_t>(k));
+      else ++k;
+    }
+  }
+
+ private:
+  std::set<std::pair<double, int>> live_;  // (x, index), ascending x
+  std::vector<int> odd_;
+  std::size_t count_ = 0;
+  std::string last_id_;
+  double max_abs_y_ = 0;
+};
+
+}  // namespace crawlsim
