@@ -1,9 +1,10 @@
 // crawlsim_marks_bench: what a course of many marks costs (issue 14, part 5).
 //
-// Lays N marks, at seeded random positions over a course 1 m wide (|y| <= 0.5 m) and
-// N / 500 m long starting at the robot (x in [0, N/500] m: 500 marks per m, 100 000 marks
-// over 200 m), from the scenario's top level with mark{} as a script does, then runs the
-// crawl for 10 s. Prints, per N:
+// Lays N marks along a course N / 500 m long starting at the robot (500 marks per m:
+// 100 000 marks over 200 m), in two lanes on the hands' natural tracks (left hand y = 0.2 m,
+// right y = -0.1 m, +-1 cm, x seeded random), from the scenario's top level with mark{} as
+// a script does, then runs the crawl for 10 s. (Marks strewn over the whole width instead
+// make the robot fall within 3 s: a reach every swing.) Prints, per N:
 //  - load: wall time of ScenarioSession::open (the Lua top level laying the marks, the
 //    model, the simulation, its start state) and the process's peak RSS after it;
 //  - run: the real-time factor of the 10 s run (the Runner's loop alone), median of the
@@ -59,7 +60,9 @@ fs::path writeScenario(const fs::path& dir, long count, double duration) {
   out << fmt::format("scenario{{ name = \"marks_{}\", duration = {}, seed = 1 }}\n", count, duration);
   out << fmt::format("local n, length = {}, {} / 500\n", count, count);
   out << "for i = 1, n do\n"
-         "  mark{ x = math.random() * length, y = math.random() - 0.5 }\n"
+         "  local left = i % 2 == 0\n"
+         "  mark{ x = math.random() * length, y = (left and 0.2 or -0.1) + 0.02 * (math.random() - 0.5),\n"
+         "        hand = left and \"left\" or \"right\" }\n"
          "end\n";
   return f;
 }
@@ -69,6 +72,7 @@ struct Result {
   std::string error;
   double load_s = 0, run_wall_s = 0, sim_s = 0;
   long reached = 0, marks = 0;
+  bool fell = false;
 };
 
 Result runOnce(const fs::path& scenario) {
@@ -89,6 +93,7 @@ Result runOnce(const fs::path& scenario) {
   r.sim_s = session.sim().getTime();
   for (const auto& m : session.sim().controller().decision().marks()) r.reached += m.reached ? 1 : 0;
   r.marks = static_cast<long>(session.sim().controller().decision().marks().size());
+  r.fell = session.sim().metrics().fell();
   return r;
 }
 
@@ -120,8 +125,8 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = fs::temp_directory_path() / fmt::format("crawlsim_marks_bench_{}", ::getpid());
   const fs::path plain = writeScenario(dir, 0, duration);
-  std::printf("%8s %9s %9s %9s %8s %8s %9s %8s\n", "marks", "course_m", "load_s", "rss_MB", "RTF", "RTF_0", "RTF/RTF_0",
-              "reached");
+  std::printf("%8s %9s %9s %9s %8s %8s %9s %8s %5s\n", "marks", "course_m", "load_s", "rss_MB", "RTF", "RTF_0",
+              "RTF/RTF_0", "reached", "fell");
   for (long n : counts) {
     const fs::path f = writeScenario(dir, n, duration);
     std::vector<double> load, rtf, rtf0;
@@ -139,8 +144,8 @@ int main(int argc, char** argv) {
       last = with;
     }
     const double ratio = median(rtf) / median(rtf0);
-    std::printf("%8ld %9.1f %9.3f %9.1f %8.1f %8.1f %9.3f %8ld\n", n, static_cast<double>(n) / 500.0, median(load),
-                peakRssMb(), median(rtf), median(rtf0), ratio, last.reached);
+    std::printf("%8ld %9.1f %9.3f %9.1f %8.1f %8.1f %9.3f %8ld %5s\n", n, static_cast<double>(n) / 500.0, median(load),
+                peakRssMb(), median(rtf), median(rtf0), ratio, last.reached, last.fell ? "yes" : "no");
     std::fflush(stdout);
   }
   fs::remove_all(dir);

@@ -1,8 +1,9 @@
 // MarkIndex (issue 14, part 5) against a brute-force scan of the same marks: the same
-// indices, in the same order, for random marks and random discs; ids as a scan finds them;
-// sync after appends, a shrink and a replaced vector.
+// indices, in the same order, for random marks and random discs (and anyInDisc); ids as a
+// scan finds them; sync after appends, a shrink and a replaced vector.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -76,6 +77,9 @@ TEST(MarkIndex, DiscQueriesEqualABruteForceScan) {
       got.erase(got.begin());
       const std::vector<int> want = bruteDisc(marks, x, y, r);
       ASSERT_EQ(got, want) << "disc (" << x << ", " << y << ") r " << r << " over " << marks.size() << " marks";
+      // anyInDisc: the same disc, a predicate on the index (stops at the first).
+      const bool anyThird = index.anyInDisc(x, y, r, [](int i) { return i % 3 == 0; });
+      ASSERT_EQ(anyThird, std::any_of(want.begin(), want.end(), [](int i) { return i % 3 == 0; }));
       nonEmpty += want.empty() ? 0 : 1;
       ++queries;
     }

@@ -99,6 +99,19 @@ const std::vector<int>& DecisionLayer::findCandidates(const Context& ctx, Hand h
   candidates_.clear();
   mark_index_.sync(marks_);
   if (mark_index_.size() == 0) return candidates_;
+  // The landing prediction (a CPG copy integrated to the stance onset) is the scan's main
+  // cost: skipped when no mark still to be taken is anywhere near. The landing lies
+  // within this of the hand now: the arm's span from the torso twice (now and at the
+  // onset), the torso's drift until the onset (at most kPredictHorizon ahead), the bias.
+  const ArmGeometry& a = arm(h);
+  const double span = a.shoulder.norm() + a.upper + a.lower + 0.1;  // 0.1 m: the hand sphere off the model's chain
+  const double reach = 2 * span + velocity_avg_.norm() * kPredictHorizon + getLandingBias(ctx, h).norm();
+  const Eigen::Vector3d& hand = ctx.sensors->hand_position[static_cast<int>(h)];
+  const bool anyLive = mark_index_.anyInDisc(hand.x(), hand.y(), reach + calcJudgeRadius(), [&](int i) {
+    const Mark& m = marks_[i];
+    return m.active && !m.reached && !m.passed;
+  });
+  if (!anyLive) return candidates_;
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
   const Eigen::Vector2d centre(land.x() + bias.x(), land.y() + bias.y());

@@ -54,6 +54,31 @@ class MarkIndex {
     return it == ids_.end() ? -1 : it->second;
   }
 
+  // Whether some mark with std::hypot(cx - x, cy - y) <= r satisfies pred(index); stops at
+  // the first.
+  template <class Pred>
+  bool anyInDisc(double cx, double cy, double r, Pred pred) const {
+    if (!(r >= 0) || !std::isfinite(cx) || !std::isfinite(cy) || cells_.empty()) return false;
+    auto scan = [&](const Cell& c) {
+      for (std::size_t k = 0; k < c.ids.size(); ++k)
+        if (std::hypot(cx - c.points[k].x, cy - c.points[k].y) <= r && pred(c.ids[k])) return true;
+      return false;
+    };
+    const std::int64_t x0 = cellOf(cx - r), x1 = cellOf(cx + r), y0 = cellOf(cy - r), y1 = cellOf(cy + r);
+    const double span = (static_cast<double>(x1 - x0) + 1) * (static_cast<double>(y1 - y0) + 1);
+    if (span > static_cast<double>(cells_.size())) {
+      for (const auto& [key, cell] : cells_)
+        if (scan(cell)) return true;
+      return false;
+    }
+    for (std::int64_t ix = x0; ix <= x1; ++ix)
+      for (std::int64_t iy = y0; iy <= y1; ++iy) {
+        const auto it = cells_.find(key(ix, iy));
+        if (it != cells_.end() && scan(it->second)) return true;
+      }
+    return false;
+  }
+
   // Appends to `out`, in ascending order, the indices of the marks with
   // std::hypot(cx - x, cy - y) <= r (never a mark with a non-finite position).
   void queryDisc(double cx, double cy, double r, std::vector<int>& out) const {
