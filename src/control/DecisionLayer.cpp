@@ -278,17 +278,12 @@ void DecisionLayer::updatePassedMarks(const Context& ctx) {
   // heading: no natural landing can come back to it.
   const auto& s = *ctx.sensors;
   const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
-  // Only marks that can be behind both hands are looked at (MarkFront, by x): heading
-  // within 60 deg of +x, a mark behind has x below the bound; otherwise all of them.
-  double xMax = INFINITY;
-  if (fwd.x() > 0.5) {
-    for (const auto& hp : s.hand_position)
-      xMax = std::min(xMax, (-kPassedBehind + fwd.dot(hp.head<2>()) + std::abs(fwd.y()) * passed_front_.getMaxAbsY()) / fwd.x());
-    xMax += 1e-9 * (1 + std::abs(xMax));  // the bound only prunes: the exact test below decides
-  }
+  // Only marks that can be behind both hands are looked at (MarkFront): heading within
+  // 60 deg of +x, those with x below a bound; otherwise those in grid cells reaching behind
+  // the line fwd . p = c (a fallen torso can face anywhere).
   passed_now_.clear();
   passed_front_.sync(marks_);
-  passed_front_.visitBelow(xMax, [&](int mi) {
+  auto test = [&](int mi) {
     const Mark& m = marks_[mi];
     if (!m.active || m.reached || m.passed) return true;
     if (tasks_[0].mark == mi || tasks_[1].mark == mi) return false;
@@ -297,7 +292,18 @@ void DecisionLayer::updatePassedMarks(const Context& ctx) {
       behind = behind && fwd.dot(Eigen::Vector2d(m.x - hp.x(), m.y - hp.y())) < -kPassedBehind;
     if (behind) passed_now_.push_back(mi);
     return behind;
-  });
+  };
+  if (fwd.x() > 0.5) {
+    double xMax = INFINITY;
+    for (const auto& hp : s.hand_position)
+      xMax = std::min(xMax, (-kPassedBehind + fwd.dot(hp.head<2>()) + std::abs(fwd.y()) * passed_front_.getMaxAbsY()) / fwd.x());
+    xMax += 1e-9 * (1 + std::abs(xMax));  // the bound only prunes: the exact test decides
+    passed_front_.visitBelow(xMax, test);
+  } else {
+    double c = INFINITY;
+    for (const auto& hp : s.hand_position) c = std::min(c, fwd.dot(hp.head<2>()) - kPassedBehind);
+    passed_front_.visitHalfPlane(fwd.x(), fwd.y(), c, test);
+  }
   std::sort(passed_now_.begin(), passed_now_.end());  // events in mark order, as a scan of all gave them
   for (const int mi : passed_now_) {
     Mark& m = marks_[mi];

@@ -102,15 +102,6 @@ class MarkIndex {
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
   }
 
- private:
-  struct Point {
-    double x, y;
-  };
-  struct Cell {
-    std::vector<int> ids;       // indices into the marks, ascending (appended in order)
-    std::vector<Point> points;  // their centres, side by side: a query reads no Mark
-  };
-
   // Cells are clamped to a 32-bit range (+-5e8 m at 0.25 m): the key stays one-to-one, and
   // a mark beyond sits in an edge cell, still found by the exact distance test.
   static std::int64_t cellOf(double v) {
@@ -121,6 +112,15 @@ class MarkIndex {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(static_cast<std::int32_t>(ix))) << 32) |
            static_cast<std::uint32_t>(static_cast<std::int32_t>(iy));
   }
+
+ private:
+  struct Point {
+    double x, y;
+  };
+  struct Cell {
+    std::vector<int> ids;       // indices into the marks, ascending (appended in order)
+    std::vector<Point> points;  // their centres, side by side: a query reads no Mark
+  };
 
   void add(const Mark& m, int i) {
     ids_.emplace(m.id, i);  // the first of a repeated id wins, as a front-to-back scan finds it
@@ -145,6 +145,7 @@ class MarkFront {
  public:
   void clear() {
     live_.clear();
+    cells_.clear();
     odd_.clear();
     count_ = 0;
     last_id_.clear();
@@ -162,6 +163,10 @@ class MarkFront {
         continue;
       }
       live_.emplace(m.x, k);
+      const std::int64_t ix = MarkIndex::cellOf(m.x), iy = MarkIndex::cellOf(m.y);
+      Cell& c = cells_[MarkIndex::key(ix, iy)];
+      c.ix = ix, c.iy = iy;
+      c.ids.push_back(k);
       max_abs_y_ = std::max(max_abs_y_, std::abs(m.y));
     }
     count_ = marks.size();
@@ -170,6 +175,31 @@ class MarkFront {
 
   // An upper bound of |y| over the marks still to be passed.
   double getMaxAbsY() const { return max_abs_y_; }
+
+  // fn(i) for every mark still to be passed in a grid cell whose box may hold a point p
+  // with dir . p < c (the half-plane behind a line, any direction), and every one with a
+  // non-finite position; fn returns true to retire the mark. A cell's list drops the marks
+  // retired here or by visitBelow when it is next looked at.
+  template <class Fn>
+  void visitHalfPlane(double dir_x, double dir_y, double c, Fn fn) {
+    for (auto it = cells_.begin(); it != cells_.end();) {
+      Cell& cell = it->second;
+      const double x0 = static_cast<double>(cell.ix) * MarkIndex::kCell, x1 = x0 + MarkIndex::kCell;
+      const double y0 = static_cast<double>(cell.iy) * MarkIndex::kCell, y1 = y0 + MarkIndex::kCell;
+      const double lo = std::min(dir_x * x0, dir_x * x1) + std::min(dir_y * y0, dir_y * y1);
+      const bool edge = std::abs(cell.ix) >= 2147483000 || std::abs(cell.iy) >= 2147483000;  // clamped: unbounded box
+      if (edge || lo < c + 1e-9 * (1 + std::abs(c))) {
+        auto& ids = cell.ids;
+        ids.erase(std::remove_if(ids.begin(), ids.end(), [&](int i) { return fn(i); }), ids.end());
+      }
+      if (cell.ids.empty()) it = cells_.erase(it);
+      else ++it;
+    }
+    for (std::size_t k = 0; k < odd_.size();) {
+      if (fn(odd_[k])) odd_.erase(odd_.begin() + static_cast<std::ptrdiff_t>(k));
+      else ++k;
+    }
+  }
 
   // fn(i) for every mark still to be passed with x < x_max (all of them for x_max = +inf)
   // and every one with a non-finite position; fn returns true to retire the mark.
@@ -186,7 +216,12 @@ class MarkFront {
   }
 
  private:
+  struct Cell {
+    std::int64_t ix = 0, iy = 0;
+    std::vector<int> ids;
+  };
   std::set<std::pair<double, int>> live_;  // (x, index), ascending x
+  std::unordered_map<std::uint64_t, Cell> cells_;  // the same marks by grid cell (any heading)
   std::vector<int> odd_;
   std::size_t count_ = 0;
   std::string last_id_;
