@@ -290,7 +290,9 @@ TEST(Sweep, MarksOnEachMusOwnNaturalLanding) {
     // The bar is "reached" for all three; at 0.38 the hand lands on the mark but slides
     // out of the disc before the touch time (the planted-hand problem of hand placement), so
     // that case is not claimed here: it is reported as short of the bar.
-    if (mus[i] != std::string("0.38")) EXPECT_EQ(rows[i].at("reached"), "1");
+    if (mus[i] != std::string("0.38")) {
+      EXPECT_EQ(rows[i].at("reached"), "1");
+    }
   }
 }
 
