@@ -992,7 +992,11 @@ int runSweep(const SweepRequest& req) {
     std::size_t group = 0;
     double before = -INFINITY;  // the session's time one step before now (-inf at t = 0)
   };
-  std::vector<Worker> workers(static_cast<std::size_t>(jobs));
+  // One worker thread forks: a fork() taken while another thread of this process holds a
+  // lock (the allocator's) leaves that lock held forever in the copy. Under ASan a
+  // branched sweep with two workers hung in the copy's first allocation (measured).
+  const int branchJobs = 1;
+  std::vector<Worker> workers(static_cast<std::size_t>(branchJobs));
   // A branched point: its thread's prefix of the group moved on to the step at which the
   // point's first mark enters (the same test as ScenarioApi::enterDueMarks); then a fork
   // of this process lays the point's marks there through the API (due ones enter, later
@@ -1068,7 +1072,7 @@ int runSweep(const SweepRequest& req) {
     return ordered_json::parse(text);
   };
   const auto t0 = std::chrono::steady_clock::now();
-  parallelForWorkers(todo.size(), jobs, [&](std::size_t o, int w) {
+  parallelForWorkers(todo.size(), branchJobs, [&](std::size_t o, int w) {
     const std::size_t k = order[o];
     const long idx = todo[k];
     ordered_json rec;
