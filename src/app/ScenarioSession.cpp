@@ -65,28 +65,14 @@ int ScenarioSession::open(const OpenOptions& o, std::string& error) {
   return kExitOk;
 }
 
-RunOutcome ScenarioSession::runToEnd() {
-  RunOutcome out;
-  try {
-    runner_->start();
-    if (!runner_->runUntil(config().duration)) {
-      out.exit_code = kExitInterrupted;
-      out.error = fmt::format("interrupted at t={:.3f} s", sim_->getTime());
-    }
-  } catch (const LuaError& e) {
-    out.exit_code = kExitBadInput;
-    out.error = e.what();
-  } catch (const SimulationDiverged& e) {
-    out.exit_code = kExitSimFailed;
-    out.error = e.what();
-  }
-  runner_->finish();
-  return out;
-}
+RunOutcome ScenarioSession::runToEnd() { return runGuarded(/*start=*/true); }
 
-RunOutcome ScenarioSession::continueToEnd() {
+RunOutcome ScenarioSession::continueToEnd() { return runGuarded(/*start=*/false); }
+
+RunOutcome ScenarioSession::runGuarded(bool start) {
   RunOutcome out;
   try {
+    if (start) runner_->start();
     if (!runner_->runUntil(config().duration)) {
       out.exit_code = kExitInterrupted;
       out.error = fmt::format("interrupted at t={:.3f} s", sim_->getTime());

@@ -79,6 +79,8 @@ class ScenarioSession {
   const std::string& file() const { return file_; }
 
  private:
+  // From now (start: the runner started first) to the duration, failures mapped to codes.
+  RunOutcome runGuarded(bool start);
   void load();   // throws LuaError
   void start();  // throws ModelError
 
