@@ -51,6 +51,7 @@ Mark singleMark() {
 // for bit (and the command really is what the controller reports).
 TEST(Controller, NoMarkTargetIsPurelyRhythmic) {
   ControllerParams params;
+  params.planner.enabled = 1;  // switched on, the step planner must still be idle without marks
   Simulation sim(defaultModel(), &params, PhysicsOptions{});
   sim.initialize();
   const long n = stepsFor(sim, 3.0);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 #include "ModelLoader.h"
@@ -26,8 +27,7 @@ struct RunResult {
   GaitMetrics metrics;
 };
 
-RunResult run(const std::vector<Mark>& marks, double seconds) {
-  ControllerParams params;
+RunResult run(const std::vector<Mark>& marks, double seconds, ControllerParams params = {}) {
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   for (const auto& m : marks) sim.controller().decision().addMark(m);
@@ -118,6 +118,94 @@ TEST(HandPlacement, RobustToMarkOffsets) {
   std::printf("[ measured ] %d of %zu reached within 3 cm without a fall\n", ok, cases.size());
   EXPECT_GE(cases.size(), 12u);
   EXPECT_GE(ok, 10);
+}
+
+// A mark inward of a hand's track lies beyond the abduction stop (0 rad): no posture meets
+// it exactly. Aimed at the closest posture within the ranges, the hand touches down inside
+// the mark (3 cm radius); with the tolerance off, the exact IK refuses it and the miss says
+// so. (Whether it then stays the touch time is the planted hand's slide, issue 12: the
+// right hand measured here touched down 1.8 cm off and slid out after 0.31 s.)
+TEST(HandPlacement, InwardOfTheAbductionStopIsAimedAtTheClosestPosture) {
+  const RunResult& plain = plainCrawl();
+  struct Case {
+    Hand hand;
+    const char* limb;
+    double t0, inward;  // inward: +y for the right hand, -y for the left
+  };
+  for (const Case& c : {Case{Hand::Left, "left_arm", 4.5, -0.05}, Case{Hand::Right, "right_arm", 5.0, 0.05}}) {
+    const auto land = naturalLanding(plain, c.limb, c.t0);
+    const Mark mark = makeMark("m", land.first, land.second + c.inward, c.hand);
+    const RunResult r = run({mark}, 8.0);
+    ASSERT_TRUE(r.marks[0].error_m) << c.limb << ": " << r.marks[0].miss;
+    std::printf("[ measured ] %s 5 cm inward: reached %d, touched down %.3f m off\n", c.limb, r.marks[0].reached ? 1 : 0,
+                *r.marks[0].error_m);
+    EXPECT_LE(*r.marks[0].error_m, r.marks[0].radius) << c.limb;
+    EXPECT_FALSE(r.fell) << c.limb;
+
+    ControllerParams exact;
+    exact.decision.ik_tolerance = 0;
+    const RunResult refused = run({mark}, 8.0, exact);
+    EXPECT_FALSE(refused.marks[0].reached) << c.limb;
+    EXPECT_NE(refused.marks[0].miss.find("inverse kinematics"), std::string::npos) << refused.marks[0].miss;
+  }
+}
+
+// The closest-posture IK against forward kinematics: targets inward of the abduction stop
+// come back with every angle inside its range and the hand where FK of those angles puts it,
+// no farther from the target than the tolerance allows; targets beyond it stay refused.
+TEST(HandPlacement, ClosestPostureIkAgreesWithForwardKinematics) {
+  ControllerParams params;
+  const DecisionLayer d(model(), &params);
+  for (Hand h : {Hand::Left, Hand::Right}) {
+    const ArmGeometry& a = d.arm(h);
+    const double side = h == Hand::Left ? 1.0 : -1.0;  // +y is outward for the left arm
+    // A reachable posture with abduction at its stop, then targets moved inward of it.
+    const ArmAngles onStop{0.5 * (a.flex_min + a.flex_max), a.abd_min, 0.5 * (a.elbow_min + a.elbow_max)};
+    const Eigen::Vector3d base = calcArmForwardKinematics(a, onStop);
+    int accepted = 0;
+    for (double inward : {0.005, 0.01, 0.014, 0.02, 0.04}) {
+      const Eigen::Vector3d target = base - side * inward * Eigen::Vector3d::UnitY();
+      const ArmIkResult ik = d.solveReachIk(h, target);
+      if (!ik.reachable) {
+        EXPECT_GT(inward, params.decision.ik_tolerance) << "refused at " << inward;
+        continue;
+      }
+      ++accepted;
+      EXPECT_GE(ik.angles.abd, a.abd_min - 1e-12);
+      EXPECT_LE(ik.angles.flex, a.flex_max + 1e-12);
+      EXPECT_GE(ik.angles.flex, a.flex_min - 1e-12);
+      EXPECT_LE(ik.angles.elbow, a.elbow_max + 1e-12);
+      EXPECT_GE(ik.angles.elbow, a.elbow_min - 1e-12);
+      EXPECT_LE((calcArmForwardKinematics(a, ik.angles) - target).norm(), params.decision.ik_tolerance + 1e-9) << inward;
+    }
+    EXPECT_GE(accepted, 3) << "targets within the tolerance inward of the stop are aimed at";
+  }
+}
+
+// Gait adaptation (planner.*): a mark half a stride beyond a natural landing is out of the
+// reach of both that landing and the next (reach_distance 0.12 m). With the step planner the
+// strides before it shorten so a later landing of its hand comes onto it (touchdown inside
+// the mark); without, no reach starts. (Measured: touched down 13 and 4 mm off, then slid
+// out before the touch time — the planted hand's slide is still open, issue 12.)
+TEST(HandPlacement, PlannerShortensTheStridesOntoAMarkBetweenLandings) {
+  const RunResult& plain = plainCrawl();
+  for (const auto& [hand, limb, t0] : {std::tuple{Hand::Left, "left_arm", 4.5}, std::tuple{Hand::Right, "right_arm", 5.0}}) {
+    const auto land = naturalLanding(plain, limb, t0);
+    const Mark mark = makeMark("m", land.first + 0.14, land.second, hand);
+    ControllerParams off;
+    const RunResult without = run({mark}, 10.0, off);
+    ControllerParams on;
+    on.planner.enabled = 1;
+    const RunResult with = run({mark}, 10.0, on);
+    std::printf("[ measured ] %s mark 0.14 m beyond a landing: planner off reached %d (%s), on reached %d error %.3f\n", limb,
+                without.marks[0].reached ? 1 : 0, without.marks[0].miss.c_str(), with.marks[0].reached ? 1 : 0,
+                with.marks[0].error_m.value_or(-1));
+    EXPECT_FALSE(without.marks[0].reached) << limb;
+    EXPECT_FALSE(without.marks[0].touchdown_s) << limb << ": no reach starts without the planner";
+    ASSERT_TRUE(with.marks[0].error_m) << limb << ": " << with.marks[0].miss;
+    EXPECT_LE(*with.marks[0].error_m, with.marks[0].radius) << limb;
+    EXPECT_FALSE(with.fell) << limb;
+  }
 }
 
 }  // namespace

@@ -12,6 +12,9 @@ constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (h
 // m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
 // in swing can still reach back (the crawl's stride is 0.285 m, measured).
 constexpr double kPassedBehind = 0.10;
+// Projected Gauss-Newton steps of the closest-posture IK: with a joint on its stop the
+// free two converge within a few; 30 leave < 1e-6 m of change on the course marks.
+constexpr int kNearestIkIterations = 30;
 constexpr double kAnchorRateTau = 0.02;  // s, low-pass of the anchored goal's rate (a few IK updates)
 }  // namespace
 
@@ -171,6 +174,19 @@ ArmIkResult DecisionLayer::solveReachIk(Hand h, const Eigen::Vector3d& target) c
   if (d > dReach && d - dReach <= p_->decision.reach_slack) {
     ArmIkResult pulled = solveArmIk(a, a.shoulder + rel * (dReach / d));
     if (pulled.reachable) return pulled;
+  }
+  if (p_->decision.ik_tolerance > 0) {
+    // The closest posture within the ranges, from the crawl posture (the arm's usual side
+    // of its workspace); accepted when the hand then lands within the tolerance.
+    const Limb limb = armOf(h);
+    const ArmAngles seed{model_->joint(limb, LimbJoint::Flex).posture, model_->joint(limb, LimbJoint::Abd).posture,
+                         model_->joint(limb, LimbJoint::Distal).posture};
+    const ArmAngles q = solveArmIkNearest(a, target, seed, kNearestIkIterations);
+    if ((calcArmForwardKinematics(a, q) - target).norm() <= p_->decision.ik_tolerance) {
+      ik.reachable = true;
+      ik.angles = q;
+      ik.excess = 0;
+    }
   }
   return ik;
 }

@@ -70,6 +70,11 @@ struct DecisionParams {
   double anchor_nominal = 1;         // 1: that IK uses the torso going straight on from touchdown; 0: the measured torso
   double anchor_lead = 1;            // fraction of the primitive's lag (4/gamma x rate) the anchored goal leads by
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
+  // m: a target no posture inside the joint ranges meets exactly (a mark inward of the
+  // abduction stop at 0: on seeded courses every mark 4-6 cm inward of its hand's track
+  // was refused by an exact IK) is aimed at the closest posture that does, when that puts
+  // the hand this near. Half the default mark radius: the hand still lands inside it.
+  double ik_tolerance = 0.015;
   double update_dt = 0.005;          // s between IK goal updates
   double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
   double landing_calibration = 1;    // 1: correct IK aims by the natural steps' landing error
@@ -104,7 +109,12 @@ struct PlannerParams {
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
   double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
-  double max_rate = 0.5;     // 1/s: fastest change of that factor
+  double back_reach = 0.06;     // m the reach may take a mark behind a natural landing
+  double aim_behind = 0.02;     // m beyond the mark the planned landing is aimed at
+  // 1/s: fastest change of that factor. A step of cpg.mu from 0.3 to 0.21 changed the very
+  // next stride (0.76 s later) to 0.238 m and the one after to 0.200 m (settling at 0.21):
+  // the CPG follows within a stride, so the factor may change as fast.
+  double max_rate = 1.0;
 };
 
 struct ControllerParams {

@@ -9,6 +9,8 @@
 // the scale returns to 1 once the reach has started. Idle (scale exactly 1) without marks.
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "control/DecisionLayer.h"
 
@@ -24,7 +26,9 @@ class StepPlanner {
     last_td_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
     last_td_valid_ = {};
     stride_ = {kBaseStride, kBaseStride};
-    was_stance_ = {};
+    was_touching_ = {};
+    onsets_ = {};
+    want_ = 1.0;
   }
 
   // Factor on cpg.mu for the next step (exactly 1 while idle).
@@ -40,21 +44,35 @@ class StepPlanner {
   void update(const DecisionLayer::Context& ctx, DecisionLayer& d, double dt) {
     const auto& s = *ctx.sensors;
     // Measured stride of each hand at the base amplitude (consecutive touchdowns).
+    bool onsetNow = false;
     for (int hi = 0; hi < 2; ++hi) {
-      const bool stance = Cpg::inStance((*ctx.cpg_state)[index(armOf(static_cast<Hand>(hi)))]);
-      const bool onset = stance && !was_stance_[hi];
-      was_stance_[hi] = stance;
-      if (!onset) continue;
-      const Eigen::Vector2d p = s.hand_position[hi].head<2>();
+      // A touchdown: the hand's contact begins in stance (or the last fifth of swing; a
+      // touch earlier in swing is a scuff). Its contact point is where this step landed
+      // (the hand's position at the oscillator's stance onset lay up to ~0.1 m behind).
+      const Hand h = static_cast<Hand>(hi);
+      const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
+      const bool landed = touching && !was_touching_[hi] &&
+                          (Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]) || d.calcSwingProgress(ctx, h) > 0.8);
+      was_touching_[hi] = touching;
+      if (!landed) continue;
+      onsetNow = true;
+      ++onsets_[hi];
+      const Eigen::Vector2d p = s.contact[hi].point.head<2>();
       if (last_td_valid_[hi] && scale_ == 1.0 && plan_.mark < 0) {
         const double st = (p - last_td_[hi]).norm();
         if (st > 0.1 && st < 0.4) stride_[hi] = st;
       }
       last_td_[hi] = p, last_td_valid_[hi] = true;
-      if (plan_.mark >= 0 && static_cast<int>(plan_.hand) == hi && plan_.steps > 0) plan_.steps--;
     }
-    double want = 1.0;
-    if (p_->enabled > 0.5) want = plan(ctx, d);
+    // Re-planned at each arm's stance onset (a step-to-step decision, like footstep
+    // planners): predictions made mid-stance a whole stride ahead scattered by +-5 cm and
+    // a plan re-solved every step flipped between landings.
+    if (p_->enabled > 0.5) {
+      if (onsetNow) want_ = plan(ctx, d);
+    } else {
+      want_ = 1.0;
+    }
+    const double want = want_;
     // Smooth: the amplitude changes at most max_rate per second.
     const double maxStep = p_->max_rate * dt;
     scale_ += std::clamp(want - scale_, -maxStep, maxStep);
@@ -63,56 +81,59 @@ class StepPlanner {
 
  private:
   static constexpr double kBaseStride = 0.285;  // m at mu = 0.3 (measured on the crawl)
+  // m: a mark up to this far behind the torso may still be ahead of a hand.
+  static constexpr double kBehindTorso = 0.3;
+  // Stance onsets of a hand before its strides are planned on: the crawl's first two
+  // strides (0.17 m, then -0.04 m) are the start from rest, not its stride.
+  static constexpr int kSettledOnsets = 3;
 
+  // At an arm's stance onset: marks in order along the heading, each for its hand (named,
+  // or the one on its side). Landing n of hand h after its last one lies about n strides
+  // beyond it; the earliest n for which strides at a factor in [min_scale, 1] bring it
+  // within [-back_reach, forward_reach] of the mark is the one planned, with the factor
+  // that lands the hand aim_behind beyond the mark (the reach corrects backward more easily
+  // than forward). A mark whose landing is the one the hand now swings to is committed
+  // (left to the reach) and the next mark is planned for.
   double plan(const DecisionLayer::Context& ctx, DecisionLayer& d) {
     const auto& s = *ctx.sensors;
     auto& marks = d.marks();
-    // Drop a plan whose mark is taken (the discrete primitive is on it) or gone.
-    if (plan_.mark >= 0) {
-      const Mark& m = marks[plan_.mark];
-      const bool busy = d.getTask(plan_.hand).mark == plan_.mark;
-      if (!m.active || m.reached || m.passed || busy || m.reach_start_s) plan_ = Plan{};
-    }
     const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
-    if (plan_.mark < 0) {
-      // The nearest pending mark ahead along the heading, within the horizon.
-      double best = INFINITY;
-      for (std::size_t i = 0; i < marks.size(); ++i) {
-        const Mark& m = marks[i];
-        if (!m.active || m.reached || m.passed || m.reach_start_s) continue;
-        if (d.getTask(Hand::Left).mark == static_cast<int>(i) || d.getTask(Hand::Right).mark == static_cast<int>(i))
-          continue;
-        const double ahead = fwd.dot(Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>());
-        if (ahead < 0 || ahead > p_->horizon || ahead >= best) continue;
-        best = ahead, plan_.mark = static_cast<int>(i);
-      }
-      if (plan_.mark < 0) return 1.0;
-      const Mark& m = marks[plan_.mark];
-      plan_.hand = m.hand ? *m.hand : sideOf(s, fwd, m);
-      marks[plan_.mark].planned_hand = plan_.hand;
-      // Commit to the step: the first landing of that hand at or beyond the mark minus
-      // the arm's forward reach, so the strides before only ever shorten.
-      const double dist = along(ctx, d, fwd, m);
-      plan_.steps = std::max(0, static_cast<int>(std::ceil((dist - p_->forward_reach) / stride())));
+    order_.clear();
+    for (std::size_t i = 0; i < marks.size(); ++i) {
+      const Mark& m = marks[i];
+      if (!m.active || m.reached || m.passed || m.reach_start_s) continue;
+      if (d.getTask(Hand::Left).mark == static_cast<int>(i) || d.getTask(Hand::Right).mark == static_cast<int>(i))
+        continue;
+      const double ahead = fwd.dot(Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>());
+      if (ahead < -kBehindTorso || ahead > p_->horizon) continue;
+      order_.push_back({ahead, static_cast<int>(i)});
     }
-    const Mark& m = marks[plan_.mark];
-    const double dist = along(ctx, d, fwd, m);
-    if (plan_.steps <= 0) return scale_;  // this landing is the one: hold, the reach corrects
-    // Strides of `steps` at scale f put the landing at dist - steps * f * stride: choose f
-    // so that this lands the hand on the mark.
-    const double f = 1.0 - (plan_.steps * stride() - dist) / (plan_.steps * stride());
-    plan_.target_scale = std::clamp(f, p_->min_scale, 1.0);
-    return plan_.target_scale;
+    std::sort(order_.begin(), order_.end());
+    const double S = stride();
+    plan_ = Plan{};
+    for (const auto& [ahead, mi] : order_) {
+      Mark& m = marks[mi];
+      const Hand h = m.hand ? *m.hand : sideOf(s, fwd, m);
+      const int hi = static_cast<int>(h);
+      m.planned_hand = h;
+      if (onsets_[hi] < kSettledOnsets) return 1.0;  // the gait's start: strides not yet its own
+      const double D = fwd.dot(Eigen::Vector2d(m.x, m.y) - last_td_[hi]);
+      const bool swinging = !Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
+      int n = std::max(1, static_cast<int>(std::ceil((D - p_->forward_reach) / S)));
+      if (n * p_->min_scale * S > D + p_->back_reach) {
+        // No factor lands n on it, and n - 1 strides fall short: the nearest of the two.
+        if (n > 1 && (D - p_->forward_reach) - (n - 1) * S < n * p_->min_scale * S - (D + p_->back_reach)) --n;
+      }
+      // The landing this hand now swings to is decided: leave this mark to the reach.
+      if (n == 1 && swinging) continue;
+      plan_.mark = mi, plan_.hand = h, plan_.steps = n;
+      plan_.target_scale = std::clamp((D + p_->aim_behind) / (n * S), p_->min_scale, 1.0);
+      return plan_.target_scale;
+    }
+    return 1.0;
   }
 
   double stride() const { return 0.5 * (stride_[0] + stride_[1]); }
-
-  // How far the mark lies beyond the hand's next natural landing, along the heading.
-  double along(const DecisionLayer::Context& ctx, const DecisionLayer& d, const Eigen::Vector2d& fwd,
-               const Mark& m) const {
-    const Eigen::Vector3d land = d.predictNaturalLanding(ctx, plan_.hand);
-    return fwd.dot(Eigen::Vector2d(m.x - land.x(), m.y - land.y()));
-  }
 
   // The hand on the mark's side of the torso's axis.
   static Hand sideOf(const RobotSensors& s, const Eigen::Vector2d& fwd, const Mark& m) {
@@ -126,7 +147,10 @@ class StepPlanner {
   std::array<Eigen::Vector2d, 2> last_td_{};
   std::array<bool, 2> last_td_valid_{};
   std::array<double, 2> stride_{{kBaseStride, kBaseStride}};
-  std::array<bool, 2> was_stance_{};
+  std::array<bool, 2> was_touching_{};
+  std::array<int, 2> onsets_{};
+  double want_ = 1.0;
+  std::vector<std::pair<double, int>> order_;  // (distance ahead of the torso, mark), scratch
 };
 
 }  // namespace crawlsim

@@ -38,6 +38,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "anchor_nominal", "0/1", 0, 1, "1: the planted hand's IK uses the torso going straight on from touchdown; 0: the measured torso", CRAWLSIM_REF(decision.anchor_nominal), true},
       {"decision", "anchor_lead", "1", 0, 2, "fraction of the discrete primitive's lag the planted hand's goal leads by", CRAWLSIM_REF(decision.anchor_lead)},
       {"decision", "aim_at_ground", "0/1", 0, 1, "1: IK aims at the mark on the ground; 0: at the natural landing height", CRAWLSIM_REF(decision.aim_at_ground), true},
+      {"decision", "ik_tolerance", "m", 0, 0.05, "a target the joint ranges cannot meet is aimed at the closest posture if it puts the hand this near", CRAWLSIM_REF(decision.ik_tolerance)},
       {"decision", "reach_slack", "m", 0, 0.1, "targets this far beyond the arm's reach are aimed at full reach", CRAWLSIM_REF(decision.reach_slack)},
       {"decision", "safety_check", "0/1", 0, 1, "1: skip reaches whose predicted support polygon would not hold the centre of mass", CRAWLSIM_REF(decision.safety_check), true},
       {"decision", "safety_margin", "m", -0.2, 0.2, "how far inside the support polygon the predicted centre of mass must stay", CRAWLSIM_REF(decision.safety_margin)},
@@ -55,6 +56,8 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"planner", "horizon", "m", 0, 5, "distance ahead of the torso from which a mark is planned for", CRAWLSIM_REF(planner.horizon)},
       {"planner", "min_scale", "1", 0.3, 1, "lowest factor the planner puts on cpg.mu", CRAWLSIM_REF(planner.min_scale)},
       {"planner", "forward_reach", "m", -0.1, 0.1, "how far beyond a natural landing the reach is left to correct", CRAWLSIM_REF(planner.forward_reach)},
+      {"planner", "back_reach", "m", 0, 0.2, "how far behind a natural landing the reach is left to take a mark", CRAWLSIM_REF(planner.back_reach)},
+      {"planner", "aim_behind", "m", -0.1, 0.1, "how far beyond the mark the planned landing is aimed", CRAWLSIM_REF(planner.aim_behind)},
       {"planner", "max_rate", "1/s", 0.01, 10, "fastest change of the factor on cpg.mu", CRAWLSIM_REF(planner.max_rate)},
   };
   return specs;
