@@ -1,10 +1,12 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): issue 12's bars for hand
-// placement along a course. They are not reached on this revision; measured by copying
-// this file to tests/test_course_tmp.cpp and running --gtest_filter='Course.*' (wt-hand,
-// commit after 011974d): 7 of 80 stones reached within 3 cm (bar 72), 3 of 16 reaches with
-// the hand within 1 cm of its touchdown point until lift-off (bar 95 %), after a single
-// reach the heading 14.4 deg off the plain crawl's 3 cycles later (bar 3) and a speed ratio
-// of 0.889 (bar 0.9). Move it to tests/ once the controller reaches the bars; never lower them.
+// placement along a course, not reached on this revision. Measured by copying this file to
+// tests/ and running --gtest_filter='Course.Ten*' (revision 56f0eec, 10 courses x 8 marks):
+//   defaults (planner off, decision.ik_tolerance 0.015):        7 of 80 reached, 6 of 27 reaches held within 1 cm
+//   planner.enabled = 1:                                         15 of 80, 3 of 34, no fall
+//   decision.anchor_stance = 1, anchor_nominal = 0:              17 of 80, 13 of 23, 2 of 10 fell
+//   both:                                                         9 of 80, 2 of 23
+// (bar: 72 of 80, 95 % held). The single-reach bar is met and built: tests/test_course.cpp.
+// Move this test to tests/ once the controller reaches the bars; never lower them.
 #include <gtest/gtest.h>
 
 #include <cmath>
