@@ -78,7 +78,7 @@ function(crawlsim_layer name)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endfunction()
 
-add_library(crawlsim_model STATIC src/model/RobotModel.cpp src/model/UrdfReader.cpp)
+add_library(crawlsim_model STATIC src/model/RobotModel.cpp src/model/UrdfReader.cpp src/model/UrdfCrawlerSpec.cpp)
 crawlsim_layer(crawlsim_model)
 target_link_libraries(crawlsim_model PUBLIC Eigen3::Eigen PRIVATE tinyxml2::tinyxml2)
 
@@ -99,7 +99,7 @@ add_library(crawlsim_physics STATIC src/physics/CrawlerSystem.cpp src/physics/Cr
 crawlsim_layer(crawlsim_physics)
 # Simbody through its imported targets (headers as -isystem: no warnings), private: no
 # header above this layer sees Simbody.
-target_link_libraries(crawlsim_physics PUBLIC crawlsim_model PRIVATE SimTKsimbody SimTKmath SimTKcommon)
+target_link_libraries(crawlsim_physics PUBLIC crawlsim_model PRIVATE crawlsim_urdf_multibody SimTKsimbody SimTKmath SimTKcommon)
 target_precompile_headers(crawlsim_physics PRIVATE <Simbody.h>)
 # The multibody of a URDF model (issue 15, first step): its interface is Simbody's own
 # (tests and `crawlsim model-info` read SimTK states), so Simbody is public here only.
@@ -134,6 +134,8 @@ add_library(crawlsim_scripting STATIC
 crawlsim_layer(crawlsim_scripting)
 target_include_directories(crawlsim_scripting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
 target_link_libraries(crawlsim_scripting PUBLIC crawlsim_sim PkgConfig::LUA PRIVATE fmt::fmt)
+# Where a bare model name (scenario{ model = "icub_v1" }) is looked up, besides the scenario's ../models.
+target_compile_definitions(crawlsim_scripting PRIVATE CRAWLSIM_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 # The commands: everything but main(), so that tests link the same code.
 add_library(crawlsim_core STATIC

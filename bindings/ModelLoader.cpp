@@ -2,15 +2,22 @@
 
 #include <lua.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+
+#include <Eigen/Geometry>
 
 #include "LuaSandbox.h"
 #include "TableReader.h"
+#include "model/UrdfReader.h"
 
 namespace crawlsim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+
+Vec3d toVec3d(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 Vec3d readVec(TableReader t) {
   Vec3d v{t.number("x"), t.number("y"), t.number("z")};
@@ -44,7 +51,243 @@ void require(bool ok, const std::string& where, const std::string& field, const 
   if (!ok) throw ModelError(where + ": field '" + field + "' " + what);
 }
 
+
+// ---- A URDF robot: models/icub_v1.lua names the URDF and says what it does not. ----
+
+constexpr const char* kJointKinds[6] = {"shoulder_flex", "shoulder_abd", "elbow", "hip_flex", "hip_abd", "knee"};
+constexpr const char* kDriveRoles[kJointsPerLimb] = {"flexion", "abduction", "distal"};
+
+Eigen::Vector3d readVector(TableReader t) {
+  Eigen::Vector3d v(t.number("x"), t.number("y"), t.number("z"));
+  t.rejectUnknown();
+  return v;
+}
+
+int frameOf(const UrdfModel& u, TableReader& t, const char* key) {
+  const std::string link = t.string(key, "");
+  const int f = u.findFrame(link);
+  if (f < 0) t.fail(key, "names no link of " + u.source + ": '" + link + "'");
+  return f;
+}
+
+// The sum of the masses of `body` and every body below it.
+double calcSubtreeMass(const UrdfModel& u, int body) {
+  double m = u.bodies.at(body).mass;
+  for (const UrdfJoint& j : u.joints)
+    if (j.parent_body == body) m += calcSubtreeMass(u, j.child_body);
+  return m;
+}
+
+RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
+  namespace fs = std::filesystem;
+  RobotModel m;
+  m.source_file = path;
+  m.name = root.string("name", "unnamed");
+  auto spec = std::make_shared<UrdfCrawlerSpec>();
+  const std::string urdfField = root.string("urdf", "");
+  const fs::path urdfPath = fs::path(path).parent_path() / urdfField;
+  if (!fs::exists(urdfPath)) root.fail("urdf", "names no file: " + urdfPath.string());
+  spec->urdf = readUrdfFile(urdfPath.lexically_normal().string());
+  const UrdfModel& u = spec->urdf;
+
+  // Drive: crawler angle c -> URDF angle offset + sign c; the joint ranges are the URDF's.
+  {
+    TableReader drive = root.sub("drive");
+    for (int l = 0; l < kNumLimbs; ++l) {
+      TableReader limb = drive.sub(std::string(kLimbNames[l]).c_str());
+      for (int r = 0; r < kJointsPerLimb; ++r) {
+        TableReader d = limb.sub(kDriveRoles[r]);
+        UrdfDrive& out = spec->drive[l * kJointsPerLimb + r];
+        const std::string name = d.string("joint", "");
+        out.joint = u.findJoint(name);
+        if (out.joint < 0) d.fail("joint", "names no movable joint of " + u.source + ": '" + name + "'");
+        out.sign = d.number("sign");
+        out.offset = d.number("offset_deg", 0.0) * kDeg;
+        d.rejectUnknown();
+        if (out.sign != 1 && out.sign != -1) d.fail("sign", "must be 1 or -1");
+        for (int k = 0; k < l * kJointsPerLimb + r; ++k)
+          if (spec->drive[k].joint == out.joint) d.fail("joint", "'" + name + "' drives two crawler joints");
+      }
+      limb.rejectUnknown();
+    }
+    drive.rejectUnknown();
+  }
+  // Servo gains, torque limits (at most the URDF's effort) and the crawl posture.
+  {
+    TableReader t = root.sub("joints");
+    for (int k = 0; k < 6; ++k) {
+      TableReader j = t.sub(kJointKinds[k]);
+      JointSpec js;
+      js.torque_limit = j.number("torque_limit");
+      js.kp = j.number("kp");
+      js.kd = j.number("kd");
+      js.posture = j.number("posture_deg") * kDeg;
+      j.rejectUnknown();
+      for (int l = 0; l < kNumLimbs; ++l) {
+        if (isArm(limbAt(l)) != (k < 3)) continue;
+        const int n = l * kJointsPerLimb + k % 3;
+        const UrdfDrive& d = spec->drive[n];
+        const UrdfJoint& J = u.joints[d.joint];
+        JointSpec& out = m.joints[n];
+        out = js;
+        if (!J.has_limits) j.fail("posture_deg", "drives '" + J.name + "', a joint without limits");
+        const double a = d.sign * (J.lower - d.offset), b = d.sign * (J.upper - d.offset);
+        out.min = std::min(a, b), out.max = std::max(a, b);
+        if (js.torque_limit > J.effort)
+          j.fail("torque_limit", "exceeds the effort limit of '" + J.name + "' (" + std::to_string(J.effort) + " N m)");
+        if (js.torque_limit <= 0) j.fail("torque_limit", "must be > 0");
+        if (js.kp < 0 || js.kd < 0) j.fail("kp", "and kd must be >= 0");
+        if (js.posture < out.min || js.posture > out.max)
+          j.fail("posture_deg", "must lie in the range of '" + J.name + "' [" + std::to_string(out.min / kDeg) + ", " +
+                                    std::to_string(out.max / kDeg) + "] deg (crawler angles)");
+      }
+    }
+    t.rejectUnknown();
+  }
+  // Every other URDF joint is held: its angle is required, an unknown name is an error.
+  {
+    TableReader t = root.sub("held_deg");
+    for (size_t j = 0; j < u.joints.size(); ++j) {
+      bool driven = false;
+      for (const UrdfDrive& d : spec->drive) driven = driven || d.joint == static_cast<int>(j);
+      if (driven) continue;
+      const UrdfJoint& J = u.joints[j];
+      const double angle = t.number(J.name.c_str()) * kDeg;
+      if (!std::isnan(angle) && J.has_limits && (angle < J.lower || angle > J.upper))
+        t.fail(J.name.c_str(), "must lie in the URDF range [" + std::to_string(J.lower / kDeg) + ", " +
+                                   std::to_string(J.upper / kDeg) + "] deg");
+      spec->held.push_back({static_cast<int>(j), angle});
+    }
+    t.rejectUnknown();
+  }
+  {
+    TableReader t = root.sub("contact");
+    auto& c = m.contact;
+    c.stiffness = t.number("stiffness");
+    c.dissipation = t.number("dissipation");
+    c.transition_velocity = t.number("transition_velocity");
+    c.tangential_stiffness = t.number("tangential_stiffness", 0.0);
+    c.tangential_dissipation = t.number("tangential_dissipation", 0.0);
+    t.rejectUnknown();
+    if (!(c.stiffness > 0)) t.fail("stiffness", "must be > 0");
+    if (c.dissipation < 0) t.fail("dissipation", "must be >= 0");
+    if (!(c.transition_velocity > 0)) t.fail("transition_velocity", "must be > 0");
+    if (c.tangential_stiffness < 0) t.fail("tangential_stiffness", "must be >= 0");
+    if (c.tangential_dissipation < 0) t.fail("tangential_dissipation", "must be >= 0");
+  }
+  {
+    TableReader t = root.sub("sites");
+    for (int i = 0; i < kNumContactSites; ++i) {
+      TableReader st = t.sub(std::string(kContactSiteNames[i]).c_str());
+      UrdfSiteSpec& out = spec->sites[i];
+      out.frame = frameOf(u, st, "link");
+      out.offset = st.has("offset") ? readVector(st.sub("offset")) : Eigen::Vector3d::Zero();
+      out.radius = st.number("radius");
+      out.friction = st.number("friction");
+      st.rejectUnknown();
+      if (!(out.radius > 0)) st.fail("radius", "must be > 0");
+      if (out.friction < 0 || out.friction > 5) st.fail("friction", "must be in [0, 5]");
+    }
+    t.rejectUnknown();
+  }
+  root.rejectUnknown();
+
+  // The torso frame: x from the hips' midpoint toward the shoulders', y from the right hip
+  // toward the left, at the URDF's zero pose in the root link's frame.
+  std::array<double, kNumJoints> zero{};
+  for (int n = 0; n < kNumJoints; ++n) zero[n] = spec->drive[n].offset;
+  const std::vector<Placement> X0 = calcUrdfFramePlacements(*spec, zero);
+  auto jointPoint = [&](Limb l, LimbJoint j) {
+    const UrdfJoint& J = u.joints[spec->drive[jointIndex(l, j)].joint];
+    return X0[u.findFrame(u.bodies[J.child_body].name)].position;
+  };
+  const Eigen::Vector3d lHip = jointPoint(Limb::LeftLeg, LimbJoint::Flex), rHip = jointPoint(Limb::RightLeg, LimbJoint::Flex);
+  const Eigen::Vector3d lSh = jointPoint(Limb::LeftArm, LimbJoint::Flex), rSh = jointPoint(Limb::RightArm, LimbJoint::Flex);
+  const Eigen::Vector3d up = (0.5 * (lSh + rSh) - 0.5 * (lHip + rHip)).normalized();
+  const Eigen::Vector3d left = (lHip - rHip - (lHip - rHip).dot(up) * up).normalized();
+  spec->R_root_torso.col(0) = up;
+  spec->R_root_torso.col(1) = left;
+  spec->R_root_torso.col(2) = up.cross(left);
+  const Eigen::Matrix3d R_TR = spec->R_root_torso.transpose();
+  auto inTorso = [&](const Eigen::Vector3d& pRoot) -> Eigen::Vector3d { return R_TR * pRoot; };
+  auto sitePoint = [&](ContactSite c) {
+    const UrdfSiteSpec& st = spec->sites[index(c)];
+    return Eigen::Vector3d(X0[st.frame].rotation * st.offset + X0[st.frame].position);
+  };
+
+  // The geometry the controller takes at load (its arm IK is the hand-made model's:
+  // shoulder in the torso's x-y plane, two segments): measured on the zero pose.
+  TorsoSpec& t = m.torso;
+  const Eigen::Vector3d shoulder = inTorso(lSh), hip = inTorso(lHip);
+  t.shoulder_height = shoulder.x(), t.shoulder_lateral = std::abs(shoulder.y());
+  t.hip_depth = -hip.x(), t.hip_lateral = std::abs(hip.y());
+  const Eigen::Vector3d elbow = inTorso(jointPoint(Limb::LeftArm, LimbJoint::Distal));
+  const Eigen::Vector3d knee = inTorso(jointPoint(Limb::LeftLeg, LimbJoint::Distal));
+  const Eigen::Vector3d hand = inTorso(sitePoint(ContactSite::LeftHand));
+  const Eigen::Vector3d foot = inTorso(sitePoint(ContactSite::LeftFoot));
+  const Eigen::Vector3d kneeSite = inTorso(sitePoint(ContactSite::LeftKnee));
+  auto segment = [&](double length, double mass, double radius) {
+    SegmentSpec s;
+    s.mass = mass, s.length = length, s.radius = radius;
+    return s;
+  };
+  auto childMass = [&](Limb l, LimbJoint j) { return calcSubtreeMass(u, u.joints[spec->drive[jointIndex(l, j)].joint].child_body); };
+  const double armMass = childMass(Limb::LeftArm, LimbJoint::Flex), forearmMass = childMass(Limb::LeftArm, LimbJoint::Distal);
+  const double legMass = childMass(Limb::LeftLeg, LimbJoint::Flex), shankMass = childMass(Limb::LeftLeg, LimbJoint::Distal);
+  auto& c = m.contact;
+  c.hand_radius = spec->sites[index(ContactSite::LeftHand)].radius;
+  c.knee_radius = spec->sites[index(ContactSite::LeftKnee)].radius;
+  c.foot_radius = spec->sites[index(ContactSite::LeftFoot)].radius;
+  c.friction = spec->sites[index(ContactSite::LeftHand)].friction;
+  c.knee_friction = spec->sites[index(ContactSite::LeftKnee)].friction;
+  c.hand_offset = (hand - elbow).norm();
+  c.foot_offset = (foot - knee).norm();
+  m.upper_arm = segment((elbow - shoulder).norm(), armMass - forearmMass, spec->sites[index(ContactSite::LeftUpperArm)].radius);
+  m.forearm = segment(c.hand_offset, forearmMass, c.hand_radius);
+  m.thigh = segment((kneeSite - hip).norm(), legMass - shankMass, c.knee_radius);
+  m.shank = segment(c.foot_offset, shankMass, c.foot_radius);
+  // The fall spheres, as the torso spec draws them; the masses only for the viewer.
+  t.pelvis_com = toVec3d(inTorso(sitePoint(ContactSite::Pelvis)));
+  t.trunk_com = toVec3d(inTorso(sitePoint(ContactSite::Trunk)));
+  t.head_com = toVec3d(inTorso(sitePoint(ContactSite::Head)));
+  t.pelvis_radius = spec->sites[index(ContactSite::Pelvis)].radius;
+  t.trunk_radius = spec->sites[index(ContactSite::Trunk)].radius;
+  t.head_radius = spec->sites[index(ContactSite::Head)].radius;
+  const double trunkMass = u.calcTotalMass() - 2 * armMass - 2 * legMass;
+  t.pelvis_mass = t.trunk_mass = t.head_mass = trunkMass / 3;
+  m.urdf = std::move(spec);
+  return m;
+}
+
 }  // namespace
+
+std::vector<std::string> listModelNames(const std::string& scenario_file) {
+  namespace fs = std::filesystem;
+  const fs::path scenarioDir = fs::path(scenario_file).has_parent_path() ? fs::path(scenario_file).parent_path() : ".";
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const fs::path& dir : {scenarioDir / ".." / "models", fs::path("models"), fs::path(CRAWLSIM_MODEL_DIR)}) {
+    if (!fs::is_directory(dir, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.is_regular_file(ec) && entry.path().extension() == ".lua") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+std::string checkModelName(const std::string& model, const std::string& scenario_file) {
+  const bool isPath = model.find('/') != std::string::npos || (model.size() > 4 && model.substr(model.size() - 4) == ".lua");
+  if (isPath) return "";
+  const std::vector<std::string> names = listModelNames(scenario_file);
+  if (std::find(names.begin(), names.end(), model) != names.end()) return "";
+  std::string why = "names no model: '" + model + "'";
+  const std::string near = nearestName(model, names);
+  if (!near.empty()) why += " (did you mean '" + near + "'?)";
+  why += "; the models are";
+  for (const auto& n : names) why += (&n == names.data() ? " " : ", ") + n;
+  return why;
+}
 
 RobotModel loadRobotModel(const std::string& path) {
   RobotModel m;
@@ -56,6 +299,7 @@ RobotModel loadRobotModel(const std::string& path) {
     if (n != 1 || !lua_istable(L, -1))
       throw ModelError(path + ": a model file must return a table");
     TableReader root(L, -1, path);
+    if (root.has("urdf")) return readUrdfOverlay(root, path);
     m.name = root.string("name", "unnamed");
     {
       TableReader t = root.sub("torso");

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ApiNames.h"
+#include "ModelLoader.h"
 #include "TableReader.h"
 #include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
@@ -49,6 +50,7 @@ int l_scenario(lua_State* L) {
     if (c.log_dt < 0.001 || c.log_dt > 10) t.fail("log_dt", "must be in [0.001, 10] s");
     if (c.step < 1e-5 || c.step > 0.005) t.fail("step", "must be in [1e-05, 0.005] s");
     if (c.name.empty()) t.fail("name", "must not be empty");
+    if (const std::string why = checkModelName(c.model, c.file); !why.empty()) t.fail("model", why);
   } catch (const LuaError& e) {
     return luaL_error(L, "%s", e.what());
   }

@@ -2,10 +2,12 @@
 // The crawler's numbers as plain data: what models/*.lua describes. Immutable once loaded
 // (MuJoCo's mjModel habit); the Simbody system and the controller are built from it.
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "model/Limb.h"
+#include "model/UrdfCrawlerSpec.h"
 
 namespace crawlsim {
 
@@ -60,6 +62,9 @@ struct RobotModel {
   SegmentSpec upper_arm, forearm, thigh, shank;
   ContactSpec contact;
   std::array<JointSpec, kNumJoints> joints{};  // order of kJointNames
+  // Set for a URDF robot (models/icub_v1.lua): the multibody comes from it, and the
+  // segment and torso numbers above are its geometry as the controller sees it.
+  std::shared_ptr<const UrdfCrawlerSpec> urdf;
 
   const JointSpec& joint(Limb l, LimbJoint j) const { return joints[jointIndex(l, j)]; }
   double totalMass() const;

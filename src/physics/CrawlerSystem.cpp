@@ -1,9 +1,11 @@
 #include "physics/CrawlerSystem.h"
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "physics/CrawlerSystemImpl.h"
+#include "physics/UrdfMultibody.h"
 
 using namespace SimTK;
 
@@ -81,13 +83,11 @@ class JointForce : public Force::Custom::Implementation {
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
     const double kStop = sys_->options.stop_stiffness, dStop = sys_->options.stop_dissipation;
     for (int n = 0; n < kNumJoints; ++n) {
-      const MobilizedBody& mb = sys_->jointBody(n);
-      const int k = sys_->jointCoordinate(n);
-      const double q = mb.getOneQ(s, MobilizerQIndex(k));
-      const double u = mb.getOneU(s, MobilizerUIndex(k));
+      const double q = sys_->getJointAngle(s, n);
+      const double u = sys_->getJointRate(s, n);
       const JointTorque t = calcJointTorque(sys_->model.joints[n], sys_->command.target[n],
                                             sys_->command.target_rate[n], q, u, kStop, dStop);
-      mb.applyOneMobilityForce(s, MobilizerUIndex(k), t.tau, mobility);
+      sys_->applyJointTorque(s, n, t.tau, mobility);
     }
   }
   // Potential of the saturated servo spring (exact while the target is held) and of the
@@ -97,8 +97,7 @@ class JointForce : public Force::Custom::Implementation {
     Real pe = 0;
     for (int n = 0; n < kNumJoints; ++n) {
       const auto& spec = sys_->model.joints[n];
-      const MobilizedBody& mb = sys_->jointBody(n);
-      const double q = mb.getOneQ(s, MobilizerQIndex(sys_->jointCoordinate(n)));
+      const double q = sys_->getJointAngle(s, n);
       const double x = q > spec.max ? q - spec.max : q < spec.min ? q - spec.min : 0.0;
       pe += 0.5 * kStop * x * x;
       if (spec.kp <= 0) continue;
@@ -199,6 +198,21 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
 CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
     : model(m), options(opt), matter(system), forces(system) {
   Force::UniformGravity(forces, matter, Vec3(0, 0, -kGravity));
+  if (model.urdf) buildFromUrdf(*model.urdf);
+  else buildHandMade();
+
+  Force::Custom(forces, new JointForce(this));
+  Force::Custom(forces, new GroundContactForce(this));
+  for (int n = 0; n < kNumJoints; ++n) {
+    command.target[n] = model.joints[n].posture;
+    command.target_rate[n] = 0;
+  }
+  initial_command = command;
+  system.realizeTopology();
+  state = system.getDefaultState();
+}
+
+void CrawlerSystem::Impl::buildHandMade() {
   const TorsoSpec& t = model.torso;
   torso = MobilizedBody::Free(matter.Ground(), Transform(), torsoBody(t), Transform());
 
@@ -241,15 +255,44 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   site(ContactSite::LeftUpperArm, proximal[LA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
   site(ContactSite::RightUpperArm, proximal[RA], Vec3(-0.5 * model.upper_arm.length, 0, 0), model.upper_arm.radius);
 
-  Force::Custom(forces, new JointForce(this));
-  Force::Custom(forces, new GroundContactForce(this));
+  // Flexion and abduction are the universal joint's two coordinates, the distal its pin's.
   for (int n = 0; n < kNumJoints; ++n) {
-    command.target[n] = model.joints[n].posture;
-    command.target_rate[n] = 0;
+    const int limb = n / kJointsPerLimb, j = n % kJointsPerLimb;
+    const bool dist = j == static_cast<int>(LimbJoint::Distal);
+    slots[n].body = (dist ? distal[limb] : proximal[limb]).getMobilizedBodyIndex();
+    slots[n].coordinate = j == static_cast<int>(LimbJoint::Abd) ? 1 : 0;
   }
-  initial_command = command;
-  system.realizeTopology();
-  state = system.getDefaultState();
+}
+
+void CrawlerSystem::Impl::buildFromUrdf(const UrdfCrawlerSpec& spec) {
+  const UrdfModel& u = spec.urdf;
+  std::map<int, double> welded;
+  for (const UrdfHeldJoint& h : spec.held) welded[h.joint] = h.angle;
+  const std::vector<MobilizedBodyIndex> bodyIndex = addUrdfBodies(matter, u, welded);
+  torso = MobilizedBody::Free::updDowncast(matter.updMobilizedBody(bodyIndex[0]));
+  torso_is_body_frame = false;
+  Mat33 R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R(i, j) = spec.R_root_torso(i, j);
+  X_BT = Transform(Rotation(R), Vec3(0));
+  for (int n = 0; n < kNumJoints; ++n) {
+    const UrdfDrive& d = spec.drive[n];
+    slots[n].body = bodyIndex.at(u.joints.at(d.joint).child_body);
+    slots[n].coordinate = 0;
+    slots[n].sign = d.sign;
+    slots[n].offset = d.offset;
+  }
+  // The viewer draws each limb's proximal and distal segment from these.
+  for (int l = 0; l < kNumLimbs; ++l) {
+    proximal[l] = matter.getMobilizedBody(slots[jointIndex(limbAt(l), LimbJoint::Abd)].body);
+    distal[l] = matter.getMobilizedBody(slots[jointIndex(limbAt(l), LimbJoint::Distal)].body);
+  }
+  for (int i = 0; i < kNumContactSites; ++i) {
+    const UrdfSiteSpec& site = spec.sites[i];
+    const UrdfFrame& f = u.frames.at(site.frame);
+    const Eigen::Vector3d station = f.placement.rotation * site.offset + f.placement.position;
+    sites[i] = {bodyIndex.at(f.body), Vec3(station.x(), station.y(), station.z()), site.radius, site.friction};
+  }
 }
 
 void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<SpatialVec>& body,
@@ -257,13 +300,12 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
   addGravity(matter, s, Vec3(0, 0, -kGravity), body);
   const double kStop = options.stop_stiffness, dStop = options.stop_dissipation;
   for (int n = 0; n < kNumJoints; ++n) {
-    const MobilizedBody& mb = jointBody(n);
-    const int k = jointCoordinate(n);
-    const double q = mb.getOneQ(s, MobilizerQIndex(k));
-    const double u = mb.getOneU(s, MobilizerUIndex(k));
+    const double q = getJointAngle(s, n);
+    const double u = getJointRate(s, n);
     const JointTorque t = calcJointTorque(model.joints[n], command.target[n], command.target_rate[n], q, u, kStop, dStop);
-    mb.applyOneMobilityForce(s, MobilizerUIndex(k), t.tau, mobility);
-    jac.addMobility(mb.getFirstUIndex(s) + k, t.damping, std::max(0.0, t.stiffness));
+    applyJointTorque(s, n, t.tau, mobility);
+    // sign^2 = 1: the crawler-angle derivatives are the coordinate's.
+    jac.addMobility(jointBody(n).getFirstUIndex(s) + jointCoordinate(n), t.damping, std::max(0.0, t.stiffness));
   }
   const ContactSpec& spec = model.contact;
   std::vector<double> row;
@@ -311,14 +353,38 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
   }
 }
 
-const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const {
-  const int limb = n / kJointsPerLimb, j = n % kJointsPerLimb;
-  return j == static_cast<int>(LimbJoint::Distal) ? distal[limb] : proximal[limb];
+const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const { return matter.getMobilizedBody(slots[n].body); }
+
+int CrawlerSystem::Impl::jointCoordinate(int n) const { return slots[n].coordinate; }
+
+double CrawlerSystem::Impl::getJointAngle(const State& s, int n) const {
+  const JointSlot& j = slots[n];
+  return j.sign * (matter.getMobilizedBody(j.body).getOneQ(s, MobilizerQIndex(j.coordinate)) - j.offset);
 }
 
-int CrawlerSystem::Impl::jointCoordinate(int n) const {
-  const int j = n % kJointsPerLimb;
-  return j == static_cast<int>(LimbJoint::Abd) ? 1 : 0;
+double CrawlerSystem::Impl::getJointRate(const State& s, int n) const {
+  const JointSlot& j = slots[n];
+  return j.sign * matter.getMobilizedBody(j.body).getOneU(s, MobilizerUIndex(j.coordinate));
+}
+
+void CrawlerSystem::Impl::setJointAngle(State& s, int n, double angle) const {
+  const JointSlot& j = slots[n];
+  matter.getMobilizedBody(j.body).setOneQ(s, MobilizerQIndex(j.coordinate), j.offset + j.sign * angle);
+}
+
+void CrawlerSystem::Impl::applyJointTorque(const State& s, int n, double tau, Vector& mobility) const {
+  const JointSlot& j = slots[n];
+  matter.getMobilizedBody(j.body).applyOneMobilityForce(s, MobilizerUIndex(j.coordinate), j.sign * tau, mobility);
+}
+
+Transform CrawlerSystem::Impl::getTorsoTransform(const State& s) const {
+  if (torso_is_body_frame) return torso.getBodyTransform(s);
+  return torso.getBodyTransform(s) * X_BT;
+}
+
+void CrawlerSystem::Impl::setTorsoTransform(State& s, const Transform& X_GT) const {
+  if (torso_is_body_frame) torso.setQToFitTransform(s, X_GT);
+  else torso.setQToFitTransform(s, X_GT * ~X_BT);
 }
 
 CrawlerSystem::CrawlerSystem(const RobotModel& model, const PhysicsOptions& options)
@@ -330,11 +396,10 @@ void CrawlerSystem::initialize() { initialize(impl_->initial_command); }
 void CrawlerSystem::initialize(const JointCommand& first_command) {
   Impl& I = *impl_;
   State s = I.system.getDefaultState();
-  for (int n = 0; n < kNumJoints; ++n)
-    I.jointBody(n).setOneQ(s, MobilizerQIndex(I.jointCoordinate(n)), I.model.joints[n].posture);
+  for (int n = 0; n < kNumJoints; ++n) I.setJointAngle(s, n, I.model.joints[n].posture);
   // Pitch (nose up about -y) that puts the lowest hand and the lowest knee at one height.
   auto lowest = [&](double pitch, ContactSite a) {
-    I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
+    I.setTorsoTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
     I.system.realize(s, Stage::Position);
     const auto& site = I.sites[index(a)];
     return I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius;
@@ -350,12 +415,12 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
     (mismatch(lo) * mismatch(mid) <= 0 ? hi : lo) = mid;
   }
   const double pitch = 0.5 * (lo + hi);
-  I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
+  I.setTorsoTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0)));
   I.system.realize(s, Stage::Position);
   double minZ = INFINITY;
   for (const auto& site : I.sites)
     minZ = std::min(minZ, I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius);
-  I.torso.setQToFitTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
+  I.setTorsoTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
   s.setTime(0);
   // Before the integrator realizes its first state: the forces of the first step are those
   // of this command (set after, the first step would still use the cached ones).
@@ -436,7 +501,7 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
   const State& s = I.getState();
   I.system.realize(s, Stage::Velocity);
   out.time = s.getTime();
-  const Transform& X = I.torso.getBodyTransform(s);
+  const Transform X = I.getTorsoTransform(s);
   for (int r = 0; r < 3; ++r) {
     out.torso_position[r] = X.p()[r];
     for (int c = 0; c < 3; ++c) out.torso_rotation(r, c) = X.R()[r][c];
@@ -444,10 +509,8 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
   const Vec3 v = I.torso.getBodyOriginVelocity(s);
   out.torso_velocity = {v[0], v[1], v[2]};
   for (int n = 0; n < kNumJoints; ++n) {
-    const auto& mb = I.jointBody(n);
-    const int k = I.jointCoordinate(n);
-    out.q[n] = mb.getOneQ(s, MobilizerQIndex(k));
-    out.qdot[n] = mb.getOneU(s, MobilizerUIndex(k));
+    out.q[n] = I.getJointAngle(s, n);
+    out.qdot[n] = I.getJointRate(s, n);
   }
   for (int i = 0; i < kNumContactSites; ++i) {
     SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact, I.stretch[i]);

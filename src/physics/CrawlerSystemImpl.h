@@ -32,8 +32,18 @@ struct SphereContact {
 SphereContact evalSphereContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
                                 const SphereSite& site, const ContactSpec& spec, const SimTK::Vec3& stretch);
 
+// Where actuated joint n lives in the multibody: crawler angle = sign * (q - offset) of
+// coordinate `coordinate` of `body` (the hand-made model: sign 1, offset 0, exactly q).
+struct JointSlot {
+  SimTK::MobilizedBodyIndex body;
+  int coordinate = 0;
+  double sign = 1, offset = 0;
+};
+
 struct CrawlerSystem::Impl {
   explicit Impl(const RobotModel& model, const PhysicsOptions& opt);
+  void buildHandMade();
+  void buildFromUrdf(const UrdfCrawlerSpec& spec);
 
   RobotModel model;
   PhysicsOptions options;
@@ -43,6 +53,10 @@ struct CrawlerSystem::Impl {
   SimTK::MobilizedBody::Free torso;
   std::array<SimTK::MobilizedBody, kNumLimbs> proximal;  // upper arms, thighs
   std::array<SimTK::MobilizedBody, kNumLimbs> distal;    // forearms, shanks
+  std::array<JointSlot, kNumJoints> slots;
+  // The torso frame on the torso body (a URDF robot's root link); identity for the hand-made.
+  bool torso_is_body_frame = true;
+  SimTK::Transform X_BT;
   std::array<SphereSite, kNumContactSites> sites;
   JointCommand command;  // read by the servo force during each step
   // Stick-slip friction state: updated between steps (held during a step), like a
@@ -64,6 +78,14 @@ struct CrawlerSystem::Impl {
   // Mobilized body and coordinate of actuated joint n.
   const SimTK::MobilizedBody& jointBody(int n) const;
   int jointCoordinate(int n) const;
+  // Joint n's crawler angle and rate, and the crawler torque applied to it.
+  double getJointAngle(const SimTK::State& s, int n) const;
+  double getJointRate(const SimTK::State& s, int n) const;
+  void setJointAngle(SimTK::State& s, int n, double angle) const;
+  void applyJointTorque(const SimTK::State& s, int n, double tau, SimTK::Vector& mobility) const;
+  // The torso frame in Ground, and the torso body pose that puts it at X_GT.
+  SimTK::Transform getTorsoTransform(const SimTK::State& s) const;
+  void setTorsoTransform(SimTK::State& s, const SimTK::Transform& X_GT) const;
 };
 
 struct PhysicsSnapshot::Data {

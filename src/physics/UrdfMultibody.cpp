@@ -10,12 +10,16 @@ namespace {
 
 Vec3 toVec3(const Eigen::Vector3d& v) { return Vec3(v.x(), v.y(), v.z()); }
 
-Transform toTransform(const Placement& p) {
+}  // namespace
+
+Transform toSimbodyTransform(const Placement& p) {
   Mat33 R;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) R(i, j) = p.rotation(i, j);
   return Transform(Rotation(R), toVec3(p.position));
 }
+
+namespace {
 
 // Simbody keeps a body's inertia per unit mass, so a massless body's rotational inertia
 // would vanish. iCubLegacyV1 gives torso_1 and torso_2 mass 0 with an inertia (0.0028 and
@@ -33,27 +37,41 @@ Body::Rigid rigidBody(const UrdfBody& b) {
 
 }  // namespace
 
+std::vector<MobilizedBodyIndex> addUrdfBodies(SimbodyMatterSubsystem& matter, const UrdfModel& model,
+                                              const std::map<int, double>& welded) {
+  if (model.bodies.empty()) throw std::invalid_argument("UrdfMultibody: a model without bodies");
+  std::vector<MobilizedBodyIndex> bodyIndex(model.bodies.size());
+  bodyIndex[0] =
+      MobilizedBody::Free(matter.Ground(), Transform(), rigidBody(model.bodies[0]), Transform()).getMobilizedBodyIndex();
+  for (size_t n = 0; n < model.joints.size(); ++n) {
+    const UrdfJoint& j = model.joints[n];
+    MobilizedBody& parent = matter.updMobilizedBody(bodyIndex.at(j.parent_body));
+    const Body::Rigid body = rigidBody(model.bodies.at(j.child_body));
+    // Pin turns about its frames' z, Slider moves along their x: align that with the URDF
+    // axis on both sides so that q is the URDF joint position.
+    const bool prismatic = j.type == UrdfJointType::Prismatic;
+    const CoordinateAxis along = prismatic ? CoordinateAxis(XAxis) : CoordinateAxis(ZAxis);
+    const Rotation R_JM(UnitVec3(toVec3(j.axis)), along);
+    const Transform X_PF = toSimbodyTransform(j.origin) * Transform(R_JM);
+    const Transform X_BM(R_JM);
+    MobilizedBodyIndex index;
+    if (const auto w = welded.find(static_cast<int>(n)); w != welded.end()) {
+      // The joint's motion at the held position, between the same frames as the Pin's.
+      const Transform X_FM = prismatic ? Transform(Vec3(w->second, 0, 0)) : Transform(Rotation(w->second, ZAxis));
+      index = MobilizedBody::Weld(parent, X_PF * X_FM, body, X_BM).getMobilizedBodyIndex();
+    } else {
+      index = prismatic ? MobilizedBody::Slider(parent, X_PF, body, X_BM).getMobilizedBodyIndex()
+                        : MobilizedBody::Pin(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
+    }
+    bodyIndex.at(j.child_body) = index;
+  }
+  return bodyIndex;
+}
+
 UrdfMultibody::UrdfMultibody(const UrdfModel& model)
     : model_(model), matter_(system_), forces_(system_) {
   Force::UniformGravity(forces_, matter_, Vec3(0, 0, -9.81));
-  if (model_.bodies.empty()) throw std::invalid_argument("UrdfMultibody: a model without bodies");
-  bodyIndex_.resize(model_.bodies.size());
-  bodyIndex_[0] =
-      MobilizedBody::Free(matter_.Ground(), Transform(), rigidBody(model_.bodies[0]), Transform()).getMobilizedBodyIndex();
-  for (const UrdfJoint& j : model_.joints) {
-    MobilizedBody& parent = matter_.updMobilizedBody(bodyIndex_.at(j.parent_body));
-    const Body::Rigid body = rigidBody(model_.bodies.at(j.child_body));
-    // Pin turns about its frames' z, Slider moves along their x: align that with the URDF
-    // axis on both sides so that q is the URDF joint position.
-    const CoordinateAxis along = j.type == UrdfJointType::Prismatic ? CoordinateAxis(XAxis) : CoordinateAxis(ZAxis);
-    const Rotation R_JM(UnitVec3(toVec3(j.axis)), along);
-    const Transform X_PF = toTransform(j.origin) * Transform(R_JM);
-    const Transform X_BM(R_JM);
-    MobilizedBodyIndex index = j.type == UrdfJointType::Prismatic
-                                   ? MobilizedBody::Slider(parent, X_PF, body, X_BM).getMobilizedBodyIndex()
-                                   : MobilizedBody::Pin(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
-    bodyIndex_.at(j.child_body) = index;
-  }
+  bodyIndex_ = addUrdfBodies(matter_, model_, {});
   system_.realizeTopology();
 }
 
@@ -79,7 +97,7 @@ void UrdfMultibody::setRootTransform(State& state, const Transform& X_GR) const 
 
 Transform UrdfMultibody::calcFrameTransformInGround(const State& state, int frame) const {
   const UrdfFrame& f = model_.frames.at(frame);
-  return getBody(f.body).getBodyTransform(state) * toTransform(f.placement);
+  return getBody(f.body).getBodyTransform(state) * toSimbodyTransform(f.placement);
 }
 
 }  // namespace crawlsim

@@ -6,11 +6,21 @@
 // CrawlerSystem, which the hand-made model keeps.
 #include <Simbody.h>
 
+#include <map>
 #include <vector>
 
 #include "model/UrdfModel.h"
 
 namespace crawlsim {
+
+// Adds the URDF's bodies to `matter`: the root on a Free mobilizer from Ground, each
+// revolute/continuous joint a Pin about its axis, each prismatic one a Slider, except the
+// joints in `welded` (joint index -> URDF position), which become Welds at that position.
+// Returns the mobilized body of each UrdfModel::bodies entry.
+std::vector<SimTK::MobilizedBodyIndex> addUrdfBodies(SimTK::SimbodyMatterSubsystem& matter, const UrdfModel& model,
+                                                     const std::map<int, double>& welded);
+// A URDF link frame's placement as a Simbody transform.
+SimTK::Transform toSimbodyTransform(const Placement& placement);
 
 class UrdfMultibody {
  public:

@@ -14,6 +14,11 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
   ordered_json j;
   j["scenario"] = info.scenario;
   j["seed"] = info.seed;
+  // The robot as loaded: mass summed over its bodies, dof = the multibody's mobilities.
+  j["model"] = {{"name", sim.model().name},
+                {"source", sim.model().source_file},
+                {"mass_kg", sim.model().totalMass()},
+                {"dof", sim.physicsDof()}};
   j["sim_time_s"] = sim.getTime();
   j["wall_time_s"] = info.wall_time_s;
   j["real_time_factor"] = info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0;

@@ -50,6 +50,8 @@ class Simulation {
   CrawlerSystem& physics() { return physics_; }
   const GaitMetrics& metrics() const { return metrics_; }
   const RobotModel& model() const { return model_; }
+  // Mobilities of the multibody (summary.json model.dof).
+  int physicsDof() const { return physics_.getNumMobilities(); }
 
   // Wall-clock split of the last steps, for the benchmark (never in logs or tests).
   struct Timing {

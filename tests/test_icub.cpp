@@ -1,0 +1,145 @@
+// The robot model a run reports and selects (issue 15): summary.json `model`, and
+// scenario{ model = ... } choosing between the hand-made crawler and the URDF iCub.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/Process.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using crawlsim::test::runCrawlsim;
+using crawlsim::test::slurp;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("crawlsim_icub_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A one-line scenario file in its own directory.
+std::string writeScenario(const fs::path& dir, const std::string& body) {
+  const fs::path file = dir / "scenario.lua";
+  std::ofstream(file) << body << "\n";
+  return file.string();
+}
+
+nlohmann::json runAndReadSummary(const std::string& scenario, const fs::path& out, const std::string& extra,
+                                 int expected_code) {
+  const auto r = runCrawlsim("run " + scenario + " --quiet --out " + out.string() + " " + extra);
+  EXPECT_EQ(r.code, expected_code) << r.output;
+  if (!fs::exists(out / "summary.json")) return nlohmann::json::object();
+  return nlohmann::json::parse(slurp(out / "summary.json"));
+}
+
+bool endsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// The hand-made model: its mass summed from models/icub_crawler.lua's own numbers
+// (pelvis 5.0 + trunk 6.25 + head 1.5 + 2 x (upper arm 0.85 + forearm 1.00 + thigh 1.2 +
+// shank 1.85)), and its dof counted from its topology (free torso 6 + 4 limbs x (universal
+// 2 + pin 1)).
+TEST(ModelSummary, HandMadeModelIsReported) {
+  const fs::path dir = tempDir("summary_default");
+  const auto j = runAndReadSummary(std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl.lua", dir / "out",
+                                   "--duration 0.1", 0);
+  ASSERT_TRUE(j.contains("model")) << j.dump();
+  const auto& m = j["model"];
+  EXPECT_EQ(m["name"].get<std::string>(), "icub_crawler");
+  EXPECT_TRUE(endsWith(m["source"].get<std::string>(), "models/icub_crawler.lua")) << m["source"];
+  EXPECT_NEAR(m["mass_kg"].get<double>(), 5.0 + 6.25 + 1.5 + 2 * (0.85 + 1.00 + 1.2 + 1.85), 1e-12);
+  EXPECT_EQ(m["dof"].get<int>(), 6 + 4 * 3);
+}
+
+// A copy of models/icub_v1.lua with one edit (from -> to) beside a scenario selecting it.
+std::string scenarioWithOverlayEdit(const std::string& name, const std::string& from, const std::string& to) {
+  const fs::path d = tempDir("overlay_" + name);
+  std::string overlay = slurp(fs::path(CRAWLSIM_MODEL_DIR) / "icub_v1.lua");
+  auto replace = [&](const std::string& a, const std::string& b) {
+    const auto at = overlay.find(a);
+    EXPECT_NE(at, std::string::npos) << "the overlay no longer holds '" << a << "'";
+    if (at != std::string::npos) overlay.replace(at, a.size(), b);
+  };
+  replace("urdf = \"icub/", "urdf = \"" + std::string(CRAWLSIM_MODEL_DIR) + "/icub/");
+  if (!from.empty()) replace(from, to);
+  std::ofstream(d / "overlay.lua") << overlay;
+  return writeScenario(d, "scenario{ name = \"" + name + "\", duration = 0.1, model = \"overlay.lua\" }");
+}
+
+// The URDF iCub by name: the legacy v1 URDF's mass (26.487 kg summed over its links,
+// issue 15) and 6 + 12 dof (free root + the 12 driven joints; the 20 held ones welded).
+TEST(ModelSelection, IcubV1ByName) {
+  const fs::path dir = tempDir("select_v1");
+  const std::string file = writeScenario(dir, "scenario{ name = \"v1\", duration = 0.5, model = \"icub_v1\" }");
+  const auto j = runAndReadSummary(file, dir / "out", "", 0);
+  ASSERT_TRUE(j.contains("model")) << j.dump();
+  const auto& m = j["model"];
+  EXPECT_EQ(m["name"].get<std::string>(), "icub_v1");
+  EXPECT_TRUE(endsWith(m["source"].get<std::string>(), "models/icub_v1.lua")) << m["source"];
+  EXPECT_NEAR(m["mass_kg"].get<double>(), 26.487, 0.0005);
+  EXPECT_EQ(m["dof"].get<int>(), 6 + 12);
+  EXPECT_FALSE(j["fell"].get<bool>());
+}
+
+TEST(ModelSelection, UnknownNameIsExit2WithNearestName) {
+  const fs::path dir = tempDir("select_unknown");
+  const std::string file = writeScenario(dir, "scenario{ name = \"x\", model = \"icub_v2\" }");
+  const auto r = runCrawlsim("run " + file + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("scenario.lua:1:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("field 'model'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'icub_v2'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("did you mean 'icub_v1'?"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("icub_crawler"), std::string::npos) << r.output;  // the list of models
+}
+
+// Bad overlays: exit 2, the message names the overlay and the field.
+struct OverlayCase {
+  const char* name;
+  const char* from;
+  const char* to;
+  const char* message;
+};
+class BadOverlay : public ::testing::TestWithParam<OverlayCase> {};
+
+TEST_P(BadOverlay, IsExit2NamingTheField) {
+  const OverlayCase& c = GetParam();
+  const std::string file = scenarioWithOverlayEdit(c.name, c.from, c.to);
+  const auto r = runCrawlsim("run " + file + " --quiet --out " + (fs::path(file).parent_path() / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("overlay.lua"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(c.message), std::string::npos) << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Icub, BadOverlay,
+    ::testing::Values(
+        OverlayCase{"unknown_drive_joint", "joint = \"l_elbow\"", "joint = \"l_elbw\"",
+                    "field 'drive.left_arm.distal.joint' names no movable joint"},
+        OverlayCase{"bad_sign", "joint = \"l_elbow\",          sign =  1", "joint = \"l_elbow\", sign = 2",
+                    "field 'drive.left_arm.distal.sign' must be 1 or -1"},
+        OverlayCase{"joint_twice", "joint = \"r_elbow\"", "joint = \"l_elbow\"", "drives two crawler joints"},
+        OverlayCase{"held_missing", "neck_roll = 0, ", "", "field 'held_deg.neck_roll' is missing"},
+        OverlayCase{"held_unknown", "neck_roll = 0,", "neck_roll = 0, neck_rol = 0,",
+                    "unknown field 'held_deg.neck_rol' (did you mean 'held_deg.neck_roll'?)"},
+        OverlayCase{"held_out_of_range", "l_wrist_pitch = 0", "l_wrist_pitch = 30",
+                    "field 'held_deg.l_wrist_pitch' must lie in the URDF range"},
+        OverlayCase{"torque_over_effort", "torque_limit = 20,", "torque_limit = 25,",
+                    "field 'joints.elbow.torque_limit' exceeds the effort limit of 'l_elbow'"},
+        OverlayCase{"posture_out_of_range", "posture_deg = 95", "posture_deg = 130",
+                    "field 'joints.knee.posture_deg' must lie in the range of 'l_knee'"},
+        OverlayCase{"unknown_link", "link = \"l_hand\"", "link = \"l_hnd\"",
+                    "field 'sites.left_hand.link' names no link"},
+        OverlayCase{"missing_site", "head            = { link = \"head\",        radius = 0.07, friction = 0.995 },",
+                    "", "field 'sites.head' is missing"},
+        OverlayCase{"missing_urdf", "urdf = \"", "urdf = \"nowhere/", "field 'urdf' names no file"}),
+    [](const ::testing::TestParamInfo<OverlayCase>& info) { return std::string(info.param.name); });
+
+}  // namespace
