@@ -31,13 +31,18 @@ return {
 
   -- Servos and the crawl posture, in crawler angles; the ranges are the URDF's. Gains,
   -- torque limits and postures [H] (torque limits within the URDF efforts: elbow 20 and
-  -- knee 30 N m are the URDF's own).
+  -- knee 30 N m are the URDF's own), except hip abduction [M]: at the hand-made 6 deg the
+  -- iCub (5.5 kg legs against the hand-made 3.05) rolled -18..+36 deg and its heading
+  -- swung to 58 deg in a 30 s crawl (0.078 m/s); at 12 deg the roll stays within +-7.8
+  -- deg, the heading within 5 deg (-0.2 at 30 s) and the speed is 0.131 m/s. Measured at
+  -- 9 / 15 deg: heading +33 / -13 deg at 30 s, so the heading is sensitive to it; 17 deg
+  -- is the URDF's limit (hip roll). Command: a 30 s scenario{ model = ... } run per value.
   joints = {
     shoulder_flex = { torque_limit = 34, kp = 250, kd = 2.0, posture_deg = 66 },
     shoulder_abd  = { torque_limit = 40, kp = 150, kd = 1.5, posture_deg = 8 },
     elbow         = { torque_limit = 20, kp = 150, kd = 1.0, posture_deg = 25 },
     hip_flex      = { torque_limit = 50, kp = 150, kd = 2.0, posture_deg = 72 },
-    hip_abd       = { torque_limit = 50, kp = 100, kd = 1.5, posture_deg = 6 },
+    hip_abd       = { torque_limit = 50, kp = 100, kd = 1.5, posture_deg = 12 },
     knee          = { torque_limit = 30, kp = 80,  kd = 1.0, posture_deg = 95 },
   },
 

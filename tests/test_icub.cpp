@@ -7,6 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "ModelLoader.h"
+#include "control/ArmKinematics.h"
+#include "sim/Simulation.h"
 #include "support/Process.h"
 
 namespace fs = std::filesystem;
@@ -143,3 +146,75 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<OverlayCase>& info) { return std::string(info.param.name); });
 
 }  // namespace
+
+// ---- The crawl on the URDF iCub v1, in process ------------------------------------------
+
+namespace crawlsim {
+namespace {
+
+const RobotModel& icubV1() {
+  static const RobotModel m = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_v1.lua");
+  return m;
+}
+
+struct IcubRun {
+  std::vector<Mark> marks;
+  bool fell = false;
+  double distance = 0, heading_deg = 0, time = 0;
+  std::vector<Touchdown> touchdowns;
+};
+
+IcubRun runIcub(const std::vector<Mark>& marks, double seconds) {
+  ControllerParams params;
+  Simulation sim(icubV1(), &params, PhysicsOptions{});
+  sim.initialize();
+  for (const auto& m : marks) sim.controller().decision().addMark(m);
+  const long n = std::lround(seconds / sim.getStepSize());
+  for (long k = 0; k < n; ++k) sim.step();
+  const GaitMetrics& g = sim.metrics();
+  return {sim.controller().decision().marks(), g.fell(), g.distance(), g.headingChangeDeg(), sim.getTime(),
+          g.touchdowns()};
+}
+
+const IcubRun& plainIcubCrawl() {
+  static const IcubRun r = runIcub({}, 15.0);
+  return r;
+}
+
+// Issue 15: a 30 s crawl with no fall, >= 0.05 m/s, heading within 20 deg.
+TEST(IcubV1Crawl, ThirtySecondsForwardOnHeading) {
+  const IcubRun r = runIcub({}, 30.0);
+  std::printf("[ measured ] icub_v1 30 s: distance %.3f m (%.4f m/s), heading change %.2f deg, fell %d\n", r.distance,
+              r.distance / r.time, r.heading_deg, r.fell ? 1 : 0);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GE(r.distance / r.time, 0.05);
+  EXPECT_LE(std::abs(r.heading_deg), 20.0);
+}
+
+// Issue 15: a mark 2 cm ahead of a natural landing (the plain crawl's first left-hand
+// touchdown after 5 s) is reached, within 3 cm, without a fall.
+TEST(IcubV1Crawl, MarkTwoCentimetresAheadOfNaturalLanding) {
+  const IcubRun& plain = plainIcubCrawl();
+  const Touchdown* land = nullptr;
+  for (const auto& td : plain.touchdowns)
+    if (td.limb == "left_arm" && td.t > 5.0) {
+      land = &td;
+      break;
+    }
+  ASSERT_NE(land, nullptr) << "no left-hand touchdown after 5 s in the plain crawl";
+  Mark m;
+  m.id = "ahead", m.x = land->x + 0.02, m.y = land->y, m.hand = Hand::Left;
+  const IcubRun r = runIcub({m}, 12.0);
+  ASSERT_EQ(r.marks.size(), 1u);
+  const Mark& out = r.marks[0];
+  std::printf("[ measured ] natural landing (%.3f, %.3f) at %.3f s; mark reached %d, error %s m, fell %d\n", land->x,
+              land->y, land->t, out.reached ? 1 : 0, out.error_m ? std::to_string(*out.error_m).c_str() : "none",
+              r.fell ? 1 : 0);
+  EXPECT_TRUE(out.reached) << out.miss;
+  ASSERT_TRUE(out.error_m.has_value());
+  EXPECT_LE(*out.error_m, 0.03);
+  EXPECT_FALSE(r.fell);
+}
+
+}  // namespace
+}  // namespace crawlsim
