@@ -13,3 +13,8 @@ target_compile_options(urdf_crawl_posture PRIVATE ${CRAWLSIM_WARNINGS})
 add_executable(crawlsim_marks_bench marks_bench.cpp)
 target_link_libraries(crawlsim_marks_bench PRIVATE crawlsim_core)
 target_compile_options(crawlsim_marks_bench PRIVATE ${CRAWLSIM_WARNINGS})
+
+# urdf_arm_model_diag: the controller's arm model against the URDF iCub's kinematics (issue 15).
+add_executable(urdf_arm_model_diag urdf_arm_model_diag.cpp)
+target_link_libraries(urdf_arm_model_diag PRIVATE crawlsim_core)
+target_compile_options(urdf_arm_model_diag PRIVATE ${CRAWLSIM_WARNINGS})

@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 
 #include "ModelLoader.h"
 #include "control/ArmKinematics.h"
+#include "physics/CrawlerSystem.h"
 #include "sim/Simulation.h"
 #include "support/Process.h"
 
@@ -179,6 +181,64 @@ IcubRun runIcub(const std::vector<Mark>& marks, double seconds) {
 const IcubRun& plainIcubCrawl() {
   static const IcubRun r = runIcub({}, 15.0);
   return r;
+}
+
+// URDF angle of each driven joint for a crawler angle (the overlay's sign and offset).
+std::array<double, kNumJoints> toUrdfAngles(const UrdfCrawlerSpec& spec, const std::array<double, kNumJoints>& c) {
+  std::array<double, kNumJoints> q{};
+  for (int n = 0; n < kNumJoints; ++n) q[n] = spec.drive[n].offset + spec.drive[n].sign * c[n];
+  return q;
+}
+
+// The crawler multibody built from the URDF puts every driven and held joint where the
+// URDF's own forward kinematics (UrdfCrawlerSpec's Eigen chain, no Simbody) says: hands
+// and knees at 20 random postures, with random held angles, within 1e-9 m.
+TEST(IcubV1Multibody, SitesMatchUrdfForwardKinematics) {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    RobotModel m = icubV1();
+    auto spec = std::make_shared<UrdfCrawlerSpec>(*m.urdf);
+    for (UrdfHeldJoint& h : spec->held) {
+      const UrdfJoint& J = spec->urdf.joints[h.joint];
+      h.angle = std::clamp(h.angle + jitter(rng), J.lower, J.upper);
+    }
+    std::array<double, kNumJoints> posture{};
+    for (int n = 0; n < kNumJoints; ++n) {
+      JointSpec& j = m.joints[n];
+      j.posture = std::clamp(j.posture + jitter(rng), j.min, j.max);
+      posture[n] = j.posture;
+    }
+    m.urdf = spec;
+    CrawlerSystem sys(m, PhysicsOptions{});
+    sys.initialize();
+    RobotSensors s;
+    sys.readSensors(s);
+    for (int n = 0; n < kNumJoints; ++n) EXPECT_NEAR(s.q[n], posture[n], 1e-12) << kJointNames[n];
+    const std::vector<Placement> fk = calcUrdfFramePlacements(*spec, toUrdfAngles(*spec, posture));
+    // Torso frame = root link frame turned by R_root_torso, same origin.
+    const Eigen::Matrix3d R_GR = s.torso_rotation * spec->R_root_torso.transpose();
+    auto siteInGround = [&](ContactSite c) -> Eigen::Vector3d {
+      const UrdfSiteSpec& site = spec->sites[index(c)];
+      const Eigen::Vector3d pRoot = fk[site.frame].rotation * site.offset + fk[site.frame].position;
+      return s.torso_position + R_GR * pRoot;
+    };
+    for (Hand h : {Hand::Left, Hand::Right}) {
+      const Eigen::Vector3d want = siteInGround(h == Hand::Left ? ContactSite::LeftHand : ContactSite::RightHand);
+      const double err = (s.hand_position[static_cast<int>(h)] - want).norm();
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-9) << handName(h) << " trial " << trial;
+    }
+    for (ContactSite c : {ContactSite::LeftKnee, ContactSite::RightKnee}) {
+      const Eigen::Vector3d want = siteInGround(c);
+      const Eigen::Vector3d got = s.contact[index(c)].point;
+      const double err = std::hypot(got.x() - want.x(), got.y() - want.y());
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-9) << kContactSiteNames[index(c)] << " trial " << trial;
+    }
+  }
+  std::printf("[ measured ] worst site mismatch multibody vs URDF forward kinematics: %.3g m\n", worst);
 }
 
 // Issue 15: a 30 s crawl with no fall, >= 0.05 m/s, heading within 20 deg.
