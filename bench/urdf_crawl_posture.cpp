@@ -4,8 +4,6 @@
 // four contacts (vertical forces, statics), and prints the joint torques that hold the
 // posture against the URDF's effort limits. A measurement, not a test.
 //   build/bench/urdf_crawl_posture [OVERLAY.lua] [--urdf FILE.urdf]
-#include <lua.h>
-
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "LuaSandbox.h"
+#include "ModelLoader.h"
 #include "model/UrdfReader.h"
 #include "physics/UrdfMultibody.h"
 
@@ -27,57 +25,39 @@ struct Drive {
 struct ContactSite {
   std::string site, link, role;
   double radius = 0;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
+// The overlay as this measurement reads it, from the model loader's topology data.
 struct Overlay {
   std::string urdf;
   std::map<std::string, std::map<std::string, Drive>> drive;  // limb -> role -> joint
-  std::map<std::string, double> posture_deg;                   // arm_flexion, ...
+  std::map<std::string, double> posture;                       // URDF joint -> URDF angle
   std::map<std::string, double> held;
   std::vector<ContactSite> contacts;
 };
 
-double numberField(lua_State* L, int t, const char* k) {
-  lua_getfield(L, t, k);
-  double v = lua_tonumber(L, -1);
-  lua_pop(L, 1);
-  return v;
-}
-std::string stringField(lua_State* L, int t, const char* k) {
-  lua_getfield(L, t, k);
-  std::string v = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
-  lua_pop(L, 1);
-  return v;
-}
-
 Overlay readOverlay(const std::string& path) {
-  crawlsim::LuaSandbox lua;
-  lua_State* L = lua.get();
-  lua.runFile(path, 1);
-  const int root = lua_gettop(L);
+  const crawlsim::RobotModel m = crawlsim::loadRobotModel(path);
+  if (!m.urdf) throw crawlsim::ModelError(path + ": not a URDF overlay (no field 'urdf')");
+  const crawlsim::UrdfCrawlerSpec& spec = *m.urdf;
+  const crawlsim::UrdfModel& u = spec.urdf;
   Overlay o;
-  o.urdf = stringField(L, root, "urdf");
-  lua_getfield(L, root, "drive");
-  for (lua_pushnil(L); lua_next(L, -2); lua_pop(L, 1)) {
-    const std::string limb = lua_tostring(L, -2);
-    for (lua_pushnil(L); lua_next(L, -2); lua_pop(L, 1)) {
-      const int d = lua_gettop(L);
-      o.drive[limb][lua_tostring(L, -2)] = {stringField(L, d, "joint"), numberField(L, d, "sign"),
-                                            numberField(L, d, "offset")};
-    }
+  o.urdf = u.source;
+  const char* roles[3] = {"flexion", "abduction", "distal"};
+  for (int n = 0; n < crawlsim::kNumJoints; ++n) {
+    const crawlsim::UrdfDrive& d = spec.drive[n];
+    const std::string& name = u.joints[d.joint].name;
+    o.drive[std::string(crawlsim::kLimbNames[n / 3])][roles[n % 3]] = {name, d.sign, d.offset};
+    o.posture[name] = d.offset + d.sign * m.joints[n].posture;
   }
-  lua_pop(L, 1);
-  lua_getfield(L, root, "posture_deg");
-  for (lua_pushnil(L); lua_next(L, -2); lua_pop(L, 1)) o.posture_deg[lua_tostring(L, -2)] = lua_tonumber(L, -1);
-  lua_pop(L, 1);
-  lua_getfield(L, root, "held");
-  for (lua_pushnil(L); lua_next(L, -2); lua_pop(L, 1)) o.held[lua_tostring(L, -2)] = lua_tonumber(L, -1);
-  lua_pop(L, 1);
-  lua_getfield(L, root, "contacts");
-  for (lua_Integer i = 1; lua_geti(L, -1, i) == LUA_TTABLE; ++i) {
-    const int c = lua_gettop(L);
-    o.contacts.push_back({stringField(L, c, "site"), stringField(L, c, "link"), stringField(L, c, "role"),
-                          numberField(L, c, "radius")});
-    lua_pop(L, 1);
+  for (const crawlsim::UrdfHeldJoint& h : spec.held) o.held[u.joints[h.joint].name] = h.angle;
+  for (int i = 0; i < crawlsim::kNumContactSites; ++i) {
+    const std::string site(crawlsim::kContactSiteNames[i]);
+    const std::string role = site.find("hand") != std::string::npos   ? "hand"
+                             : site.find("knee") != std::string::npos ? "knee"
+                             : site.find("foot") != std::string::npos ? "foot"
+                                                                      : "fall";
+    o.contacts.push_back({site, u.frames[spec.sites[i].frame].name, role, spec.sites[i].radius, spec.sites[i].offset});
   }
   return o;
 }
@@ -96,7 +76,7 @@ int main(int argc, char** argv) {
   }
   try {
     const Overlay ov = readOverlay(overlayPath);
-    if (urdfPath.empty()) urdfPath = std::string(CRAWLSIM_MODEL_DIR) + "/" + ov.urdf;
+    if (urdfPath.empty()) urdfPath = ov.urdf;
     const crawlsim::UrdfModel model = crawlsim::readUrdfFile(urdfPath);
     const crawlsim::UrdfMultibody mb(model);
     const SimbodyMatterSubsystem& matter = mb.getMatter();
@@ -127,11 +107,7 @@ int main(int argc, char** argv) {
     std::vector<double> q(model.joints.size(), 0.0);
     for (const auto& [name, value] : ov.held) q[jointOf(name)] = value;
     const double deg = M_PI / 180;
-    for (const auto& [limb, roles] : ov.drive)
-      for (const auto& [role, d] : roles) {
-        const std::string key = (limb.find("arm") != std::string::npos ? "arm_" : "leg_") + role;
-        q[jointOf(d.joint)] = d.offset + d.sign * ov.posture_deg.at(key) * deg;
-      }
+    for (const auto& [name, value] : ov.posture) q[jointOf(name)] = value;
     std::printf("\nposture (URDF angles; limits):\n");
     for (size_t j = 0; j < q.size(); ++j) {
       const auto& J = model.joints[j];
