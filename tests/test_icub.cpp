@@ -159,6 +159,11 @@ const RobotModel& icubV1() {
   return m;
 }
 
+const RobotModel& icubV25() {
+  static const RobotModel m = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_v2_5.lua");
+  return m;
+}
+
 struct IcubRun {
   std::vector<Mark> marks;
   bool fell = false;
@@ -166,9 +171,9 @@ struct IcubRun {
   std::vector<Touchdown> touchdowns;
 };
 
-IcubRun runIcub(const std::vector<Mark>& marks, double seconds) {
+IcubRun runIcub(const std::vector<Mark>& marks, double seconds, const RobotModel& model = icubV1()) {
   ControllerParams params;
-  Simulation sim(icubV1(), &params, PhysicsOptions{});
+  Simulation sim(model, &params, PhysicsOptions{});
   sim.initialize();
   for (const auto& m : marks) sim.controller().decision().addMark(m);
   const long n = std::lround(seconds / sim.getStepSize());
@@ -274,6 +279,22 @@ TEST(IcubV1Crawl, MarkTwoCentimetresAheadOfNaturalLanding) {
   ASSERT_TRUE(out.error_m.has_value());
   EXPECT_LE(*out.error_m, 0.03);
   EXPECT_FALSE(r.fell);
+}
+
+// iCubGazeboV2_5 through the same path: its URDF's mass (33.062 kg summed over its links,
+// issue 15), 6 + 12 dof, and the 30 s crawl of issue 15's bars with models/icub_v2_5.lua.
+TEST(IcubV25, LoadsAndCrawlsThirtySeconds) {
+  const RobotModel& m = icubV25();
+  EXPECT_EQ(m.name, "icub_v2_5");
+  EXPECT_NEAR(m.totalMass(), 33.062, 0.0005);
+  CrawlerSystem sys(m, PhysicsOptions{});
+  EXPECT_EQ(sys.getNumMobilities(), 6 + 12);
+  const IcubRun r = runIcub({}, 30.0, m);
+  std::printf("[ measured ] icub_v2_5 30 s: distance %.3f m (%.4f m/s), heading change %.2f deg, fell %d\n", r.distance,
+              r.distance / r.time, r.heading_deg, r.fell ? 1 : 0);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GE(r.distance / r.time, 0.05);
+  EXPECT_LE(std::abs(r.heading_deg), 20.0);
 }
 
 }  // namespace
