@@ -93,6 +93,17 @@ TEST(ModelSelection, IcubV1ByName) {
   EXPECT_FALSE(j["fell"].get<bool>());
 }
 
+// Same scenario and seed, byte-identical output, on the URDF robot too.
+TEST(ModelSelection, IcubV1RunIsByteIdenticalTwice) {
+  const fs::path dir = tempDir("select_twice");
+  const std::string file = writeScenario(dir, "scenario{ name = \"v1\", duration = 3.0, model = \"icub_v1\" }");
+  runAndReadSummary(file, dir / "a", "", 0);
+  runAndReadSummary(file, dir / "b", "", 0);
+  const std::string a = slurp(dir / "a" / "trajectory.csv"), b = slurp(dir / "b" / "trajectory.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "trajectory.csv differs between two runs of the same scenario";
+}
+
 TEST(ModelSelection, UnknownNameIsExit2WithNearestName) {
   const fs::path dir = tempDir("select_unknown");
   const std::string file = writeScenario(dir, "scenario{ name = \"x\", model = \"icub_v2\" }");
@@ -279,6 +290,39 @@ TEST(IcubV1Crawl, MarkTwoCentimetresAheadOfNaturalLanding) {
   ASSERT_TRUE(out.error_m.has_value());
   EXPECT_LE(*out.error_m, 0.03);
   EXPECT_FALSE(r.fell);
+}
+
+// The hand-placement issue's robustness test on icub_v1 (tests/test_hand_placement.cpp,
+// same cases and bar): 18 marks, each in its own run, -3, 0, +3 cm forward and sideways
+// of the plain crawl's fifth left and right landings; at least 10 reached within 3 cm
+// without a fall.
+TEST(IcubV1Crawl, RobustToMarkOffsets) {
+  const IcubRun& plain = plainIcubCrawl();
+  auto landing = [&](const char* limb, double t0) -> std::pair<double, double> {
+    for (const auto& td : plain.touchdowns)
+      if (td.limb == limb && td.t > t0) return {td.x, td.y};
+    ADD_FAILURE() << "no touchdown of " << limb << " after " << t0;
+    return {0, 0};
+  };
+  const auto left = landing("left_arm", 4.5), right = landing("right_arm", 5.0);
+  int ok = 0, total = 0;
+  for (Hand h : {Hand::Left, Hand::Right})
+    for (double dx : {-0.03, 0.0, 0.03})
+      for (double dy : {-0.03, 0.0, 0.03}) {
+        const auto base = h == Hand::Left ? left : right;
+        Mark m;
+        m.id = "m", m.x = base.first + dx, m.y = base.second + dy, m.hand = h;
+        const IcubRun r = runIcub({m}, 8.0);
+        const Mark& out = r.marks[0];
+        const bool good = out.reached && out.error_m && *out.error_m <= 0.03 && !r.fell;
+        ok += good ? 1 : 0;
+        ++total;
+        std::printf("[ measured ] %-5s dx %+.2f dy %+.2f: reached %d error %s fell %d\n", std::string(handName(h)).c_str(),
+                    dx, dy, out.reached ? 1 : 0, out.error_m ? std::to_string(*out.error_m).c_str() : "none", r.fell ? 1 : 0);
+      }
+  std::printf("[ measured ] icub_v1: %d of %d reached within 3 cm without a fall\n", ok, total);
+  EXPECT_EQ(total, 18);
+  EXPECT_GE(ok, 10);
 }
 
 // iCubGazeboV2_5 through the same path: its URDF's mass (33.062 kg summed over its links,
