@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include <Eigen/Geometry>
 
 #include "LuaSandbox.h"
 #include "TableReader.h"
+#include "control/ArmKinematics.h"
 #include "model/UrdfReader.h"
 
 namespace crawlsim {
@@ -76,6 +78,62 @@ double calcSubtreeMass(const UrdfModel& u, int body) {
   for (const UrdfJoint& j : u.joints)
     if (j.parent_body == body) m += calcSubtreeMass(u, j.child_body);
   return m;
+}
+
+// The arm angles (crawler angles, rad) over which the controller's arm model is fitted.
+struct ArmFitRange {
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // flexion, abduction, elbow
+};
+
+// The controller's arm IK is planar (ArmKinematics: shoulder in the torso's x-y plane,
+// flexion about the torso's y), which the iCub's arm is not (its shoulder pitch axis is
+// turned 15 deg). Fits the model's four numbers (shoulder height and lateral offset, upper
+// arm, forearm to hand) to the URDF's left hand over `range`, least squares (Gauss-Newton,
+// numerical derivatives), from the zero-pose measurements already in `m`.
+void fitArmModel(RobotModel& m, const UrdfCrawlerSpec& spec, const ArmFitRange& range) {
+  constexpr int kSteps = 5;
+  std::vector<ArmAngles> samples;
+  std::vector<Eigen::Vector3d> targets;
+  const UrdfSiteSpec& site = spec.sites[index(ContactSite::LeftHand)];
+  for (int i = 0; i < kSteps; ++i)
+    for (int j = 0; j < kSteps; ++j)
+      for (int k = 0; k < kSteps; ++k) {
+        auto at = [&](int axis, int step) { return range.lo[axis] + (range.hi[axis] - range.lo[axis]) * step / (kSteps - 1); };
+        const ArmAngles a{at(0, i), at(1, j), at(2, k)};
+        std::array<double, kNumJoints> q{};
+        for (int n = 0; n < kNumJoints; ++n) q[n] = spec.drive[n].offset + spec.drive[n].sign * m.joints[n].posture;
+        const double c[3] = {a.flex, a.abd, a.elbow};
+        for (int r = 0; r < kJointsPerLimb; ++r) {
+          const UrdfDrive& d = spec.drive[jointIndex(Limb::LeftArm, static_cast<LimbJoint>(r))];
+          q[jointIndex(Limb::LeftArm, static_cast<LimbJoint>(r))] = d.offset + d.sign * c[r];
+        }
+        const std::vector<Placement> X = calcUrdfFramePlacements(spec, q);
+        samples.push_back(a);
+        targets.push_back(spec.R_root_torso.transpose() * (X[site.frame].rotation * site.offset + X[site.frame].position));
+      }
+  auto residual = [&](const Eigen::Vector4d& p) {
+    RobotModel trial = m;
+    trial.torso.shoulder_height = p[0], trial.torso.shoulder_lateral = p[1];
+    trial.upper_arm.length = p[2], trial.contact.hand_offset = p[3];
+    const ArmGeometry arm = calcArmGeometry(trial, Hand::Left);
+    Eigen::VectorXd r(3 * samples.size());
+    for (size_t n = 0; n < samples.size(); ++n) r.segment<3>(3 * n) = calcArmForwardKinematics(arm, samples[n]) - targets[n];
+    return r;
+  };
+  Eigen::Vector4d p(m.torso.shoulder_height, m.torso.shoulder_lateral, m.upper_arm.length, m.contact.hand_offset);
+  for (int it = 0; it < 20; ++it) {
+    const Eigen::VectorXd r = residual(p);
+    Eigen::MatrixXd J(r.size(), 4);
+    for (int c = 0; c < 4; ++c) {
+      Eigen::Vector4d dp = p;
+      dp[c] += 1e-7;
+      J.col(c) = (residual(dp) - r) / 1e-7;
+    }
+    p -= J.colPivHouseholderQr().solve(r);
+  }
+  m.torso.shoulder_height = p[0], m.torso.shoulder_lateral = p[1];
+  m.upper_arm.length = p[2], m.contact.hand_offset = p[3];
+  m.forearm.length = p[3];
 }
 
 RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
@@ -190,6 +248,22 @@ RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
     }
     t.rejectUnknown();
   }
+  // Optional: the arm angles over which the controller's planar arm model is fitted.
+  std::optional<ArmFitRange> armFit;
+  if (root.has("arm_model_fit_deg")) {
+    TableReader t = root.sub("arm_model_fit_deg");
+    ArmFitRange r;
+    const char* keys[3] = {"flexion", "abduction", "elbow"};
+    for (int a = 0; a < 3; ++a) {
+      TableReader pair = t.sub(keys[a]);
+      r.lo[a] = pair.number("min") * kDeg;
+      r.hi[a] = pair.number("max") * kDeg;
+      pair.rejectUnknown();
+      if (!(r.lo[a] <= r.hi[a])) pair.fail("min", "must be <= max");
+    }
+    t.rejectUnknown();
+    armFit = r;
+  }
   root.rejectUnknown();
 
   // The torso frame: x from the hips' midpoint toward the shoulders', y from the right hip
@@ -255,6 +329,7 @@ RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
   t.head_radius = spec->sites[index(ContactSite::Head)].radius;
   const double trunkMass = u.calcTotalMass() - 2 * armMass - 2 * legMass;
   t.pelvis_mass = t.trunk_mass = t.head_mass = trunkMass / 3;
+  if (armFit) fitArmModel(m, *spec, *armFit);
   m.urdf = std::move(spec);
   return m;
 }

@@ -48,6 +48,14 @@ return {
     knee          = { torque_limit = 30, kp = 80,  kd = 1.0, posture_deg = 95 },
   },
 
+  -- The controller's arm IK is planar (shoulder in the torso's x-y plane, flexion about
+  -- the torso's y); the iCub's shoulder pitch axis is turned 15 deg [U]. Its four numbers
+  -- (shoulder height and lateral offset, upper arm, forearm to hand) are fitted to the
+  -- URDF's hand over these arm angles, the range the 30 s crawl's left arm swept [M]
+  -- (flexion 35.6..84.6, abduction 1.5..24.2, elbow 21.4..87.3 deg).
+  arm_model_fit_deg = { flexion = { min = 35, max = 85 }, abduction = { min = 0, max = 25 },
+                        elbow = { min = 20, max = 90 } },
+
   -- The 20 other URDF joints are held (welded) at these URDF angles [C]: the crawl of the
   -- paper moves only shoulders, elbows, hips and knees. Every one is required.
   held_deg = {

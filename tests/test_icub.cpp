@@ -155,6 +155,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "field 'sites.left_hand.link' names no link"},
         OverlayCase{"missing_site", "head            = { link = \"head\",        radius = 0.07, friction = 0.995 },",
                     "", "field 'sites.head' is missing"},
+        OverlayCase{"fit_range_inverted", "flexion = { min = 35, max = 85 }", "flexion = { min = 95, max = 85 }",
+                    "field 'arm_model_fit_deg.flexion.min' must be <= max"},
         OverlayCase{"missing_urdf", "urdf = \"", "urdf = \"nowhere/", "field 'urdf' names no file"}),
     [](const ::testing::TestParamInfo<OverlayCase>& info) { return std::string(info.param.name); });
 

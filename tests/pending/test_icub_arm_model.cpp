@@ -1,9 +1,10 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): the controller's arm model
 // against the URDF iCub v1 (issue 15: "the IK takes the arm's geometry from the model at
 // load time ... checked against forward kinematics"). Not reached on this revision:
-// measured by copying this file to tests/test_icub_arm_tmp.cpp (wt-icub): worst 0.0694 m
-// over the crawl's arm workspace (bar 0.03, the issue's hand-placement tolerance). The
-// planar model (calcArmGeometry: shoulder in the torso's x-y plane, pitch axis along the
+// measured by copying this file to tests/test_icub_arm_tmp.cpp (wt-icub): worst 0.0392 m
+// over the crawl's arm workspace (bar 0.03, the issue's hand-placement tolerance) with the
+// model's four numbers fitted to the URDF (models/icub_v1.lua arm_model_fit_deg), 0.0694 m
+// with the zero-pose numbers. The planar model (calcArmGeometry: shoulder in the torso's x-y plane, pitch axis along the
 // torso's y) cannot hold the iCub's shoulder pitch axis, turned 15 deg about the back
 // axis: at 66 deg of flexion the URDF hand is 6.9 cm nearer the midline than the model's
 // (build/bench/urdf_arm_model_diag). Needs ArmGeometry to carry the pitch axis (src/control)
