@@ -57,7 +57,9 @@ std::vector<MobilizedBodyIndex> addUrdfBodies(SimbodyMatterSubsystem& matter, co
     MobilizedBodyIndex index;
     if (const auto w = welded.find(static_cast<int>(n)); w != welded.end()) {
       // The joint's motion at the held position, between the same frames as the Pin's.
-      const Transform X_FM = prismatic ? Transform(Vec3(w->second, 0, 0)) : Transform(Rotation(w->second, ZAxis));
+      Transform X_FM;  // set in place: GCC 12's -Warray-bounds misreads a Rotation temporary here (ASan build)
+      if (prismatic) X_FM.updP() = Vec3(w->second, 0, 0);
+      else X_FM.updR().setRotationFromAngleAboutZ(w->second);
       index = MobilizedBody::Weld(parent, X_PF * X_FM, body, X_BM).getMobilizedBodyIndex();
     } else {
       index = prismatic ? MobilizedBody::Slider(parent, X_PF, body, X_BM).getMobilizedBodyIndex()
