@@ -130,6 +130,15 @@ add_library(crawlsim_scripting STATIC
   bindings/ApiNames.cpp
   bindings/LuaFormat.cpp
   bindings/ScenarioApi.cpp
+  bindings/ScenarioSetup.cpp
+  bindings/MarkApi.cpp
+  bindings/TimerApi.cpp
+  bindings/ParamApi.cpp
+  bindings/SimView.cpp
+  bindings/ExpectApi.cpp
+  bindings/RuleApi.cpp
+  bindings/EventApi.cpp
+  bindings/ProtectedGlobals.cpp
   bindings/ModelLoader.cpp)
 crawlsim_layer(crawlsim_scripting)
 target_include_directories(crawlsim_scripting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bindings)

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -105,5 +106,11 @@ std::string format(lua_State* L, int index, int depth, bool nested) {
 }  // namespace
 
 std::string formatLuaValue(lua_State* L, int index) { return format(L, index, 0, false); }
+
+std::string formatMessageNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 }  // namespace crawlsim

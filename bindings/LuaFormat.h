@@ -10,4 +10,8 @@ namespace crawlsim {
 
 std::string formatLuaValue(lua_State* L, int index);
 
+// A number as the scenario API's messages write it: the stream's default (6 significant
+// digits, no trailing zeros).
+std::string formatMessageNumber(double v);
+
 }  // namespace crawlsim

@@ -1,7 +1,9 @@
 #pragma once
-// The scenario language: Lua globals scenario{}, mark{}, at(), every(), the live parameter
-// tables (cpg, gait, discrete, decision) and read-only sim state. It collects the
-// configuration while the script loads, then drives timers while the simulation runs.
+// The scenario language: Lua globals scenario{}, mark{}, at(), every(), on(), expect.*,
+// rules.*, the live parameter tables (cpg, gait, discrete, decision) and read-only sim
+// state. It collects the configuration while the script loads, then drives timers and
+// handlers while the simulation runs. One file of bindings/ a concern: ScenarioSetup,
+// MarkApi, TimerApi, ParamApi, SimView, ExpectApi, RuleApi, EventApi, ProtectedGlobals.
 #include <array>
 #include <cstdint>
 #include <map>
@@ -11,7 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "ExpectApi.h"
 #include "LuaSandbox.h"
+#include "ScenarioSetup.h"
+#include "TimerApi.h"
 #include "control/Mark.h"
 #include "control/MarkIndex.h"
 #include "control/Parameters.h"
@@ -21,16 +26,6 @@
 namespace crawlsim {
 
 class Simulation;
-
-struct ScenarioConfig {
-  std::string name;
-  std::string file;
-  double duration = 20.0;   // s
-  std::uint64_t seed = 1;
-  std::string model = "icub_crawler";
-  double log_dt = 0.01;     // s between trajectory.csv rows
-  double step = 0.002;      // s, physics step (accuracy: bench/RESULTS.md)
-};
 
 class ScenarioApi : public RunObserver {
  public:
@@ -60,9 +55,8 @@ class ScenarioApi : public RunObserver {
   // Every event recorded so far (sim.events()).
   const std::vector<ReachEvent>& events() const { return run_.events; }
 
-  // Moves every top-level API name (ApiNames.h) of _G into a protected table: reading
-  // works as before, assigning one is an error naming it. Called again after the REPL
-  // adds its functions.
+  // Protects the top-level API names in _G (ProtectedGlobals.h). Called again after the
+  // REPL adds its functions.
   void protectGlobals();
 
   // Event names accepted by on().
@@ -84,24 +78,11 @@ class ScenarioApi : public RunObserver {
   // Checks every expect.* claim against the finished run.
   std::vector<Expectation> evaluateExpectations(bool ran_to_end);
 
-  // A claim of the scenario, checked at the end of the run.
-  struct ExpectSpec {
-    enum class Kind { Reached, NoFall, SpeedAtLeast, DistanceAtLeast, Predicate } kind;
-    std::string mark;
-    double value = 0;
-    int ref = 0;
-    std::string text;
-  };
+  using ExpectSpec = crawlsim::ExpectSpec;  // a claim of the scenario (ExpectApi.h)
   void addExpectation(ExpectSpec e) { run_.expects.push_back(std::move(e)); }
 
   // Hooks for the C functions (public so that the static callbacks reach them).
-  struct Timer {
-    double next = 0, period = 0;  // period 0 = once
-    long count = 0;
-    double first = 0;
-    int ref = 0;
-    long seq = 0;
-  };
+  using Timer = ScenarioTimer;  // an at()/every() callback (TimerApi.h)
   void addTimer(double first, double period, int ref);
 
   // Everything the scripting layer changes during a run, as data: saved with the
@@ -142,7 +123,6 @@ class ScenarioApi : public RunObserver {
 
  private:
   void installGlobals();
-  void installParamTable(const std::string& group);
   void installRules();   // wraps the decision layer's rules (attach)
   void callHandlers(const std::string& event, const std::function<int(lua_State*)>& push);
 

@@ -1,0 +1,126 @@
+#include "MarkApi.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "BindingSupport.h"
+#include "LuaFormat.h"
+#include "ScenarioApi.h"
+#include "TableReader.h"
+#include "sim/Simulation.h"
+
+namespace crawlsim {
+namespace {
+
+// mark{ id=, x=, y=, radius=0.03, hand="left"|"right", from=0 }
+int l_mark(lua_State* L) {
+  auto& a = api(L);
+  if (a.inRule()) return luaL_error(L, "mark{} cannot be called inside a decision rule (use at() or on())");
+  luaL_checktype(L, 1, LUA_TTABLE);
+  Mark m;
+  double from = 0;
+  try {
+    TableReader t(L, 1, "mark{}");
+    m.id = t.string("id", "");
+    m.x = t.number("x");
+    m.y = t.number("y");
+    m.radius = t.number("radius", 0.03);
+    std::string hand = t.string("hand", "");
+    from = t.number("from", 0.0);
+    t.rejectUnknown();
+    if (m.radius <= 0 || m.radius > 0.5) t.fail("radius", "must be in (0, 0.5] m, got " + formatMessageNumber(m.radius));
+    if (!std::isfinite(from) || from < 0) t.fail("from", "must be a finite time >= 0 s, got " + formatMessageNumber(from));
+    if (hand == "left") m.hand = Hand::Left;
+    else if (hand == "right") m.hand = Hand::Right;
+    else if (!hand.empty()) t.fail("hand", "must be \"left\" or \"right\", got \"" + hand + "\"");
+  } catch (const LuaError& e) {
+    return luaL_error(L, "%s", e.what());
+  }
+  a.addMark(m, from);
+  return 0;
+}
+
+// remove_mark(id) -> true if a mark with that id was pending or active (it becomes inactive).
+int l_remove_mark(lua_State* L) {
+  auto& a = api(L);
+  const std::string id = luaL_checkstring(L, 1);
+  if (a.inRule()) return luaL_error(L, "remove_mark() cannot be called inside a decision rule (use at() or on())");
+  lua_pushboolean(L, a.removeMark(id));
+  return 1;
+}
+
+}  // namespace
+
+void installMarkApi(lua_State* L, ScenarioApi& api) {
+  setApiGlobal(L, api, "mark", l_mark);
+  setApiGlobal(L, api, "remove_mark", l_remove_mark);
+}
+
+void ScenarioApi::addMark(const Mark& in, double from) {
+  Mark m = in;
+  const std::size_t n = sim_ ? sim_->controller().decision().marks().size() : pending_marks_.size();
+  if (m.id.empty()) m.id = "m" + std::to_string(n + 1);
+  // Ids are looked up in a hash (MarkIndex), not by a scan: laying n marks costs O(n).
+  bool taken = false;
+  if (sim_) {
+    taken = sim_->controller().decision().findMark(m.id) >= 0;
+  } else {
+    pending_index_.sync(pending_marks_);
+    taken = pending_index_.findId(m.id) >= 0;
+  }
+  timed_index_.sync(run_.timed_marks);
+  taken = taken || timed_index_.findId(m.id) >= 0;
+  if (taken) {
+    lua_State* L = lua_.get();
+    luaL_error(L, "mark{}: id '%s' is used twice", m.id.c_str());
+  }
+  if (from > currentTime() + 1e-9) {  // enters later (enterDueMarks), the same test as at()'s
+    run_.timed_marks.push_back(m);
+    run_.timed_from.push_back(from);
+    run_.timed_next = std::min(run_.timed_next, from);
+    return;
+  }
+  if (sim_) sim_->controller().decision().addMark(m);
+  else pending_marks_.push_back(m);
+}
+
+void ScenarioApi::enterDueMarks() {
+  const double now = currentTime() + 1e-9;
+  if (!sim_ || now < run_.timed_next) return;
+  std::vector<Mark> later;
+  std::vector<double> laterFrom;
+  double next = 1e300;
+  for (std::size_t i = 0; i < run_.timed_marks.size(); ++i) {
+    if (run_.timed_from[i] <= now) {
+      sim_->controller().decision().addMark(run_.timed_marks[i]);
+    } else {
+      later.push_back(std::move(run_.timed_marks[i]));
+      laterFrom.push_back(run_.timed_from[i]);
+      next = std::min(next, run_.timed_from[i]);
+    }
+  }
+  run_.timed_marks = std::move(later);
+  run_.timed_from = std::move(laterFrom);
+  run_.timed_next = next;
+}
+
+bool ScenarioApi::removeMark(const std::string& id) {
+  for (std::size_t i = 0; i < run_.timed_marks.size(); ++i)  // not entered yet: it never will
+    if (run_.timed_marks[i].id == id) {
+      run_.timed_marks.erase(run_.timed_marks.begin() + static_cast<std::ptrdiff_t>(i));
+      run_.timed_from.erase(run_.timed_from.begin() + static_cast<std::ptrdiff_t>(i));
+      return true;
+    }
+  if (sim_) return sim_->controller().decision().removeMark(id);
+  for (auto it = pending_marks_.begin(); it != pending_marks_.end(); ++it)
+    if (it->id == id) {
+      pending_marks_.erase(it);
+      return true;
+    }
+  return false;
+}
+
+}  // namespace crawlsim

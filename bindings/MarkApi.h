@@ -1,0 +1,14 @@
+#pragma once
+// mark{} and remove_mark(): the marks a scenario lays, before the run (pending), during it,
+// or entering it at a declared time (mark{ from = t }). ScenarioApi::addMark, enterDueMarks
+// and removeMark are defined beside them (MarkApi.cpp).
+struct lua_State;
+
+namespace crawlsim {
+
+class ScenarioApi;
+
+// The globals mark{ id=, x=, y=, radius=, hand=, from= } and remove_mark(id).
+void installMarkApi(lua_State* L, ScenarioApi& api);
+
+}  // namespace crawlsim

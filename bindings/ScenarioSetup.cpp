@@ -1,0 +1,50 @@
+#include "ScenarioSetup.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+
+#include <cmath>
+
+#include "BindingSupport.h"
+#include "LuaFormat.h"
+#include "ScenarioApi.h"
+#include "TableReader.h"
+
+namespace crawlsim {
+namespace {
+
+// scenario{ name=, duration=, seed=, model=, log_dt=, step= }
+int l_scenario(lua_State* L) {
+  auto& a = api(L);
+  if (a.simulation())
+    return luaL_error(L, "scenario{} sets up a run: call it at the top level of a scenario file, not once the run started");
+  luaL_checktype(L, 1, LUA_TTABLE);
+  auto& c = a.config();
+  try {
+    TableReader t(L, 1, "scenario{}");
+    c.name = t.string("name", c.name);
+    c.duration = t.number("duration", c.duration);
+    double seed = t.number("seed", static_cast<double>(c.seed));
+    c.model = t.string("model", c.model);
+    c.log_dt = t.number("log_dt", c.log_dt);
+    c.step = t.number("step", c.step);
+    t.string("description", "");
+    t.rejectUnknown();
+    if (c.duration <= 0 || c.duration > 3600) t.fail("duration", "must be in (0, 3600] s, got " + formatMessageNumber(c.duration));
+    if (seed < 0 || seed != std::floor(seed) || seed > 9.007e15) t.fail("seed", "must be a non-negative integer");
+    c.seed = static_cast<std::uint64_t>(seed);
+    if (!a.seedOverride()) sandboxOf(L).seedRandom(c.seed);
+    if (c.log_dt < 0.001 || c.log_dt > 10) t.fail("log_dt", "must be in [0.001, 10] s");
+    if (c.step < 1e-5 || c.step > 0.005) t.fail("step", "must be in [1e-05, 0.005] s");
+    if (c.name.empty()) t.fail("name", "must not be empty");
+  } catch (const LuaError& e) {
+    return luaL_error(L, "%s", e.what());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void installScenarioSetup(lua_State* L, ScenarioApi& api) { setApiGlobal(L, api, "scenario", l_scenario); }
+
+}  // namespace crawlsim
