@@ -84,7 +84,7 @@ const std::array<const char*, ScenarioApi::kNumRules>& ScenarioApi::ruleNames() 
 
 void ScenarioApi::setRule(int rule, int ref) {
   run_.rule_refs[rule] = ref;  // the old function stays referenced: a restored state may use it
-  if (sim_ && rule == kRelease) sim_->controller().decision().release_before_reached = ref != LUA_NOREF;
+  if (sim_ && rule == kRelease) sim_->controller().decision().updRules().release_before_reached = ref != LUA_NOREF;
 }
 
 void ScenarioApi::callRule(int nargs, const char* what, double t) {
@@ -100,19 +100,20 @@ void ScenarioApi::callRule(int nargs, const char* what, double t) {
 
 void ScenarioApi::installRules() {
   using Ctx = DecisionLayer::Context;
-  DecisionLayer& d = sim_->controller().decision();
+  DecisionLayer& layer = sim_->controller().decision();
+  DecisionRules& d = layer.updRules();
   d.release_before_reached = run_.rule_refs[kRelease] != LUA_NOREF;
   auto defCan = d.canStartReach;
   auto defChoose = d.chooseHand;
   auto defReachable = d.isReachable;
   auto defRelease = d.shouldRelease;
-  d.canStartReach = [this, defCan, &d](const Ctx& ctx, Hand h) {
+  d.canStartReach = [this, defCan, &layer](const Ctx& ctx, Hand h) {
     const int ref = run_.rule_refs[kCanStartReach];
     if (ref == LUA_NOREF) return defCan(ctx, h);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushHand(L, h);
-    lua_pushnumber(L, d.calcSwingProgress(ctx, h));
+    lua_pushnumber(L, layer.calcSwingProgress(ctx, h));
     callRule(2, "rules.can_start_reach", ctx.t);
     auto r = popBoolResult(L, ctx.t, "can_start_reach");
     return r ? *r : defCan(ctx, h);

@@ -20,11 +20,11 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
   arms_[0] = calcArmGeometry(model, Hand::Left);
   arms_[1] = calcArmGeometry(model, Hand::Right);
 
-  canStartReach = [this](const Context& ctx, Hand h) {
+  rules_.canStartReach = [this](const Context& ctx, Hand h) {
     const double s = calcSwingProgress(ctx, h);
     return s >= p_->decision.reach_window_start && s <= p_->decision.reach_window_end;
   };
-  chooseHand = [](const Context& ctx, const Mark& m) {
+  rules_.chooseHand = [](const Context& ctx, const Mark& m) {
     if (m.hand) return *m.hand;
     if (m.planned_hand) return *m.planned_hand;  // the step planner shortened the strides for it
     const auto& hp = ctx.sensors->hand_position;
@@ -32,14 +32,14 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     const double dr = std::hypot(hp[1].x() - m.x, hp[1].y() - m.y);
     return dl <= dr ? Hand::Left : Hand::Right;
   };
-  isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
+  rules_.isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
     const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h));
     const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
     const Eigen::Vector2d bias = getLandingBias(ctx, h);
     if (!ik.reachable) return false;
     return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= p_->decision.reach_distance;
   };
-  shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
+  rules_.shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
     // A planted hand is let go when its swing begins: releasing the goal in stance would
     // pull the arm back to the rhythmic path while the hand is on the ground (it slid).
     if (p_->decision.hold_through_stance > 0.5 || p_->decision.anchor_stance > 0.5)
@@ -428,7 +428,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
     }
 
     if (task.phase == TaskPhase::Idle) {
-      if (!canStartReach(ctx, h)) continue;
+      if (!rules_.canStartReach(ctx, h)) continue;
       int best = -1;
       double bestD = INFINITY;
       for (const int i : findCandidates(ctx, h)) {
@@ -437,9 +437,9 @@ void DecisionLayer::update(const Context& ctx, double dt) {
         if (tasks_[1 - hi].mark == i) continue;
         const auto& refused = refused_this_swing_[hi];
         if (std::find(refused.begin(), refused.end(), i) != refused.end()) continue;
-        if (chooseHand(ctx, m) != h) continue;
+        if (rules_.chooseHand(ctx, m) != h) continue;
         trackClosestLanding(ctx, marks_[i], h);
-        if (!isReachable(ctx, m, h)) continue;
+        if (!rules_.isReachable(ctx, m, h)) continue;
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = i;
       }
@@ -521,7 +521,7 @@ void DecisionLayer::update(const Context& ctx, double dt) {
           updateAnchorGoal(ctx, h);
           task.next_update = ctx.t + p_->decision.update_dt;
         }
-        if ((m.reached || release_before_reached) && shouldRelease(ctx, m, h, task)) {
+        if ((m.reached || rules_.release_before_reached) && rules_.shouldRelease(ctx, m, h, task)) {
           release(ctx, h, m.reached ? "reached" : "released by rule");
         } else if (swingStarted) {
           release(ctx, h, m.reached ? "end of stance" : "swing began before the touch time");

@@ -1,10 +1,11 @@
 #pragma once
 // The decision layer (paper Fig. 2, section IV): switches the arms' discrete primitives on
-// and off. Each rule is a named member so a scenario can replace it (issue: scriptable
-// rules); the defaults are what the paper specifies.
+// and off. Its rules are one struct (DecisionRules) so a scenario can replace each
+// (issue: scriptable rules); the defaults are what the paper specifies.
 #include <array>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "control/ArmKinematics.h"
@@ -73,19 +74,24 @@ class DecisionLayer {
   // Events since the last call.
   std::vector<ReachEvent> takeEvents();
 
-  // --- The rules (replaceable). ---
-  // May a reach start now for this hand? Default: swing, inside the reach window.
-  std::function<bool(const Context&, Hand)> canStartReach;
-  // Which hand takes mark m? Default: the one the mark names, else the closest hand.
-  std::function<Hand(const Context&, const Mark&)> chooseHand;
-  // Is mark m reachable by hand h now? Default: IK solvable and within reach_distance of
-  // where the rhythmic movement alone would put the hand at the next stance onset.
-  std::function<bool(const Context&, const Mark&, Hand)> isReachable;
-  // Release the goal now? Default: after the touch time, or at swing when holding.
-  std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
-  // false (the paper): shouldRelease is consulted only once the mark is reached. A
-  // replaced rule may release earlier (the mark then stays unreached).
-  bool release_before_reached = false;
+  // --- The rules (replaceable as one struct, DecisionRules). ---
+  struct Rules {
+    // May a reach start now for this hand? Default: swing, inside the reach window.
+    std::function<bool(const Context&, Hand)> canStartReach;
+    // Which hand takes mark m? Default: the one the mark names, else the closest hand.
+    std::function<Hand(const Context&, const Mark&)> chooseHand;
+    // Is mark m reachable by hand h now? Default: IK solvable and within reach_distance of
+    // where the rhythmic movement alone would put the hand at the next stance onset.
+    std::function<bool(const Context&, const Mark&, Hand)> isReachable;
+    // Release the goal now? Default: after the touch time, or at swing when holding.
+    std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
+    // false (the paper): shouldRelease is consulted only once the mark is reached. A
+    // replaced rule may release earlier (the mark then stays unreached).
+    bool release_before_reached = false;
+  };
+  const Rules& getRules() const { return rules_; }
+  Rules& updRules() { return rules_; }
+  void setRules(Rules rules) { rules_ = std::move(rules); }
 
   // Shared computations, public for rules and tests.
   // Torso-frame IK target of a mark (hand centre press_depth below the surface), seen
@@ -165,6 +171,11 @@ class DecisionLayer {
   std::array<Eigen::Vector2d, 2> scan_landing_{};  // findCandidates' landing + bias, per hand at scan_t_
   std::array<double, 2> scan_t_{{-1, -1}};
   std::vector<ReachEvent> events_;
+  Rules rules_;
 };
+
+// The decision layer's replaceable rules: canStartReach, chooseHand, isReachable,
+// shouldRelease, release_before_reached.
+using DecisionRules = DecisionLayer::Rules;
 
 }  // namespace crawlsim
