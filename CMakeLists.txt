@@ -113,7 +113,8 @@ add_library(crawlsim_sim STATIC
   src/sim/TrajectoryLog.cpp
   src/sim/EventLog.cpp
   src/sim/RunSummary.cpp
-  src/sim/Runner.cpp)
+  src/sim/Runner.cpp
+  src/sim/ScenarioPort.cpp)
 crawlsim_layer(crawlsim_sim)
 target_link_libraries(crawlsim_sim PUBLIC crawlsim_physics crawlsim_control crawlsim_params
                       PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

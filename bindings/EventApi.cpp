@@ -8,7 +8,6 @@
 #include "BindingSupport.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 namespace {
@@ -65,7 +64,7 @@ void ScenarioApi::dispatchEvents(const std::vector<ReachEvent>& evs) {
     run_.events.push_back(e);
     if (e.kind == ReachEvent::Kind::Released) run_.released_s[e.mark] = e.t;
   }
-  if (!sim_) return;
+  if (!port_.isRunning()) return;
   for (const auto& e : evs) {
     callHandlers(toString(e.kind), [&e](lua_State* L) {
       lua_pushstring(L, e.mark.c_str());
@@ -74,9 +73,8 @@ void ScenarioApi::dispatchEvents(const std::vector<ReachEvent>& evs) {
       return 3;
     });
   }
-  const CpgState& cs = sim_->controller().getCpgState();
   for (int i = 0; i < kNumLimbs; ++i) {
-    const bool stance = Cpg::inStance(cs[i]);
+    const bool stance = port_.isInStance(limbAt(i));
     const bool changed = run_.stance_known && stance != run_.was_stance[i];
     run_.was_stance[i] = stance;
     if (!changed) continue;
@@ -86,7 +84,7 @@ void ScenarioApi::dispatchEvents(const std::vector<ReachEvent>& evs) {
     });
   }
   run_.stance_known = true;
-  const auto& met = sim_->metrics();
+  const auto& met = port_.getMetrics();
   if (!run_.fall_fired && met.fell()) {
     run_.fall_fired = true;
     callHandlers("fall", [&met](lua_State* L) {

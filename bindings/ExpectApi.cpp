@@ -8,7 +8,6 @@
 #include "BindingSupport.h"
 #include "LuaFormat.h"
 #include "ScenarioApi.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 namespace {
@@ -73,17 +72,15 @@ std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {
   using K = ExpectSpec::Kind;
   for (const auto& e : run_.expects) {
     Expectation r{e.text, false, ""};
-    if (!sim_) {
+    if (!port_.isRunning()) {
       r.detail = "the run did not start";
       out.push_back(r);
       continue;
     }
-    const auto& met = sim_->metrics();
+    const auto& met = port_.getMetrics();
     switch (e.kind) {
       case K::Reached: {
-        const Mark* found = nullptr;
-        for (const auto& m : sim_->controller().decision().marks())
-          if (m.id == e.mark) found = &m;
+        const Mark* found = port_.findMark(e.mark);
         if (!found) {
           r.detail = "no mark with id '" + e.mark + "'";
         } else if (!found->reached) {
@@ -99,7 +96,7 @@ std::vector<Expectation> ScenarioApi::evaluateExpectations(bool ran_to_end) {
         if (met.fell()) r.detail = "fell at t=" + formatMessageNumber(*met.fallTime()) + " s: " + met.fallReason();
         break;
       case K::SpeedAtLeast: {
-        const double v = sim_->getTime() > 0 ? met.distance() / sim_->getTime() : 0;
+        const double v = port_.getTime() > 0 ? met.distance() / port_.getTime() : 0;
         r.passed = v >= e.value;
         r.detail = "mean speed " + formatMessageNumber(v) + " m/s";
         break;

@@ -10,7 +10,6 @@
 #include "LuaFormat.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 namespace {
@@ -61,16 +60,10 @@ void installMarkApi(lua_State* L, ScenarioApi& api) {
 
 void ScenarioApi::addMark(const Mark& in, double from) {
   Mark m = in;
-  const std::size_t n = sim_ ? sim_->controller().decision().marks().size() : pending_marks_.size();
+  const std::size_t n = port_.getMarks().size();
   if (m.id.empty()) m.id = "m" + std::to_string(n + 1);
   // Ids are looked up in a hash (MarkIndex), not by a scan: laying n marks costs O(n).
-  bool taken = false;
-  if (sim_) {
-    taken = sim_->controller().decision().findMark(m.id) >= 0;
-  } else {
-    pending_index_.sync(pending_marks_);
-    taken = pending_index_.findId(m.id) >= 0;
-  }
+  bool taken = port_.findMark(m.id) != nullptr;
   timed_index_.sync(run_.timed_marks);
   taken = taken || timed_index_.findId(m.id) >= 0;
   if (taken) {
@@ -83,19 +76,18 @@ void ScenarioApi::addMark(const Mark& in, double from) {
     run_.timed_next = std::min(run_.timed_next, from);
     return;
   }
-  if (sim_) sim_->controller().decision().addMark(m);
-  else pending_marks_.push_back(m);
+  port_.addMark(m);
 }
 
 void ScenarioApi::enterDueMarks() {
   const double now = currentTime() + 1e-9;
-  if (!sim_ || now < run_.timed_next) return;
+  if (!port_.isRunning() || now < run_.timed_next) return;
   std::vector<Mark> later;
   std::vector<double> laterFrom;
   double next = 1e300;
   for (std::size_t i = 0; i < run_.timed_marks.size(); ++i) {
     if (run_.timed_from[i] <= now) {
-      sim_->controller().decision().addMark(run_.timed_marks[i]);
+      port_.addMark(run_.timed_marks[i]);
     } else {
       later.push_back(std::move(run_.timed_marks[i]));
       laterFrom.push_back(run_.timed_from[i]);
@@ -114,13 +106,7 @@ bool ScenarioApi::removeMark(const std::string& id) {
       run_.timed_from.erase(run_.timed_from.begin() + static_cast<std::ptrdiff_t>(i));
       return true;
     }
-  if (sim_) return sim_->controller().decision().removeMark(id);
-  for (auto it = pending_marks_.begin(); it != pending_marks_.end(); ++it)
-    if (it->id == id) {
-      pending_marks_.erase(it);
-      return true;
-    }
-  return false;
+  return port_.removeMark(id);
 }
 
 }  // namespace crawlsim

@@ -10,7 +10,6 @@
 #include "BindingSupport.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 namespace {
@@ -84,7 +83,7 @@ const std::array<const char*, ScenarioApi::kNumRules>& ScenarioApi::ruleNames() 
 
 void ScenarioApi::setRule(int rule, int ref) {
   run_.rule_refs[rule] = ref;  // the old function stays referenced: a restored state may use it
-  if (sim_ && rule == kRelease) sim_->controller().decision().updRules().release_before_reached = ref != LUA_NOREF;
+  if (port_.isRunning() && rule == kRelease) port_.updRules().release_before_reached = ref != LUA_NOREF;
 }
 
 void ScenarioApi::callRule(int nargs, const char* what, double t) {
@@ -100,20 +99,19 @@ void ScenarioApi::callRule(int nargs, const char* what, double t) {
 
 void ScenarioApi::installRules() {
   using Ctx = DecisionLayer::Context;
-  DecisionLayer& layer = sim_->controller().decision();
-  DecisionRules& d = layer.updRules();
+  DecisionRules& d = port_.updRules();
   d.release_before_reached = run_.rule_refs[kRelease] != LUA_NOREF;
   auto defCan = d.canStartReach;
   auto defChoose = d.chooseHand;
   auto defReachable = d.isReachable;
   auto defRelease = d.shouldRelease;
-  d.canStartReach = [this, defCan, &layer](const Ctx& ctx, Hand h) {
+  d.canStartReach = [this, defCan](const Ctx& ctx, Hand h) {
     const int ref = run_.rule_refs[kCanStartReach];
     if (ref == LUA_NOREF) return defCan(ctx, h);
     lua_State* L = lua_.get();
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     pushHand(L, h);
-    lua_pushnumber(L, layer.calcSwingProgress(ctx, h));
+    lua_pushnumber(L, port_.calcSwingProgress(ctx, h));
     callRule(2, "rules.can_start_reach", ctx.t);
     auto r = popBoolResult(L, ctx.t, "can_start_reach");
     return r ? *r : defCan(ctx, h);

@@ -11,11 +11,10 @@
 #include "RuleApi.h"
 #include "SimView.h"
 #include "TimerApi.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 
-ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), params_(params) {
+ScenarioApi::ScenarioApi(LuaSandbox& lua, ControllerParams& params) : lua_(lua), port_(params) {
   run_.rule_refs.fill(LUA_NOREF);
   installGlobals();
 }
@@ -54,14 +53,9 @@ void ScenarioApi::load(const std::string& path) {
   loading_ = false;
 }
 
-double ScenarioApi::currentTime() const { return sim_ ? sim_->getTime() : 0.0; }
-
 void ScenarioApi::attach(Simulation* sim) {
-  sim_ = sim;
-  if (sim_) {
-    for (const auto& m : pending_marks_) sim_->controller().decision().addMark(m);
-    installRules();
-  }
+  port_.attach(sim);
+  if (port_.isRunning()) installRules();
 }
 
 void ScenarioApi::onStart(const Simulation&) {

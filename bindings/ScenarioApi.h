@@ -22,6 +22,7 @@
 #include "control/Parameters.h"
 #include "sim/RunObserver.h"
 #include "sim/RunSummary.h"
+#include "sim/ScenarioPort.h"
 
 namespace crawlsim {
 
@@ -35,9 +36,10 @@ class ScenarioApi : public RunObserver {
   // Runs the scenario file's top level (the configuration phase). Throws LuaError.
   void load(const std::string& path);
   ScenarioConfig& config() { return config_; }
-  const std::vector<Mark>& pendingMarks() const { return pending_marks_; }
+  const std::vector<Mark>& pendingMarks() const { return port_.getPendingMarks(); }
 
-  // Attaches the running simulation: marks added from now on go straight to it.
+  // Attaches the running simulation (through the port): marks added from now on go
+  // straight to it.
   void attach(Simulation* sim);
   // Runs every at()/every() callback due at the simulation's current time.
   void runDue();
@@ -115,11 +117,13 @@ class ScenarioApi : public RunObserver {
   // Moves the timed marks due now into the run (onStart and after each step's timers).
   void enterDueMarks();
   bool removeMark(const std::string& id);
-  Simulation* simulation() { return sim_; }
-  ControllerParams& params() { return params_; }
+  // The run as the bindings see it (marks, sensors, metrics, parameters, rules).
+  ScenarioPort& port() { return port_; }
+  const ScenarioPort& port() const { return port_; }
+  ControllerParams& params() { return port_.updParams(); }
   LuaSandbox& lua() { return lua_; }
   bool loading() const { return loading_; }
-  double currentTime() const;
+  double currentTime() const { return port_.getTime(); }
 
  private:
   void installGlobals();
@@ -127,13 +131,10 @@ class ScenarioApi : public RunObserver {
   void callHandlers(const std::string& event, const std::function<int(lua_State*)>& push);
 
   LuaSandbox& lua_;
-  ControllerParams& params_;
   ScenarioConfig config_;
-  std::vector<Mark> pending_marks_;
-  MarkIndex pending_index_;  // ids of pending_marks_ (addMark's duplicate check)
   MarkIndex timed_index_;    // ids of run_.timed_marks
   std::optional<std::uint64_t> seed_override_;
-  Simulation* sim_ = nullptr;
+  ScenarioPort port_;
   bool loading_ = false;
   bool in_rule_ = false;  // a decision rule runs: the marks must not change under it
   RunState run_;

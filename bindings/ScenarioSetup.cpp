@@ -16,7 +16,7 @@ namespace {
 // scenario{ name=, duration=, seed=, model=, log_dt=, step= }
 int l_scenario(lua_State* L) {
   auto& a = api(L);
-  if (a.simulation())
+  if (a.port().isRunning())
     return luaL_error(L, "scenario{} sets up a run: call it at the top level of a scenario file, not once the run started");
   luaL_checktype(L, 1, LUA_TTABLE);
   auto& c = a.config();

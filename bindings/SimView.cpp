@@ -9,7 +9,6 @@
 #include "BindingSupport.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
-#include "sim/Simulation.h"
 
 namespace crawlsim {
 namespace {
@@ -41,15 +40,15 @@ int l_sim_index(lua_State* L) {
 // sim.torso() -> {x, y, z}; sim.mark(id) -> table or nil; sim.fell(); sim.distance()
 // sim.limb(name) -> {x, y, phase, stance}: the limb's oscillator state (eqs. 1-2) and phase.
 int l_sim_limb(lua_State* L) {
-  auto* sim = api(L).simulation();
+  const ScenarioPort& run = api(L).port();
   const std::string name = luaL_checkstring(L, 1);
   for (int l = 0; l < kNumLimbs; ++l) {
     if (kLimbNames[l] != name) continue;
-    const OscillatorState o = sim ? sim->controller().getCpgState()[l] : OscillatorState{};
+    const OscillatorState o = run.isRunning() ? run.getOscillator(limbAt(l)) : OscillatorState{};
     lua_createtable(L, 0, 4);
     lua_pushnumber(L, o.x), lua_setfield(L, -2, "x");
     lua_pushnumber(L, o.y), lua_setfield(L, -2, "y");
-    lua_pushnumber(L, sim ? sim->controller().calcPhase(limbAt(l)) : 0.0), lua_setfield(L, -2, "phase");
+    lua_pushnumber(L, run.isRunning() ? run.calcPhase(limbAt(l)) : 0.0), lua_setfield(L, -2, "phase");
     lua_pushboolean(L, Cpg::inStance(o)), lua_setfield(L, -2, "stance");
     return 1;
   }
@@ -58,13 +57,13 @@ int l_sim_limb(lua_State* L) {
 
 // sim.hand(name) -> {x, y, z, contact, force}: hand contact centre (ground frame) and contact.
 int l_sim_hand(lua_State* L) {
-  auto* sim = api(L).simulation();
+  const ScenarioPort& run = api(L).port();
   const std::string name = luaL_checkstring(L, 1);
   if (name != "left" && name != "right") return luaL_error(L, "sim.hand: hand must be \"left\" or \"right\", got '%s'", name.c_str());
   const int h = name == "left" ? 0 : 1;
   lua_createtable(L, 0, 5);
-  if (sim) {
-    const auto& s = sim->getSensors();
+  if (run.isRunning()) {
+    const auto& s = run.getSensors();
     lua_pushnumber(L, s.hand_position[h].x()), lua_setfield(L, -2, "x");
     lua_pushnumber(L, s.hand_position[h].y()), lua_setfield(L, -2, "y");
     lua_pushnumber(L, s.hand_position[h].z()), lua_setfield(L, -2, "z");
@@ -75,10 +74,10 @@ int l_sim_hand(lua_State* L) {
 }
 
 int l_sim_torso(lua_State* L) {
-  auto* sim = api(L).simulation();
+  const ScenarioPort& run = api(L).port();
   lua_createtable(L, 0, 3);
-  const double p[3] = {sim ? sim->getSensors().torso_position.x() : 0.0, sim ? sim->getSensors().torso_position.y() : 0.0,
-                       sim ? sim->getSensors().torso_position.z() : 0.0};
+  const Eigen::Vector3d torso = run.isRunning() ? run.getSensors().torso_position : Eigen::Vector3d::Zero();
+  const double p[3] = {torso.x(), torso.y(), torso.z()};
   const char* k[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
     lua_pushnumber(L, p[i]);
@@ -90,9 +89,8 @@ int l_sim_torso(lua_State* L) {
 int l_sim_mark(lua_State* L) {
   auto& a = api(L);
   std::string id = luaL_checkstring(L, 1);
-  const std::vector<Mark>& marks = a.simulation() ? a.simulation()->controller().decision().marks() : a.pendingMarks();
-  for (const auto& m : marks) {
-    if (m.id != id) continue;
+  if (const Mark* found = a.port().findMark(id)) {
+    const Mark& m = *found;
     lua_createtable(L, 0, 8);
     lua_pushstring(L, m.id.c_str()), lua_setfield(L, -2, "id");
     lua_pushnumber(L, m.x), lua_setfield(L, -2, "x");
@@ -115,14 +113,14 @@ int l_sim_mark(lua_State* L) {
 }
 
 int l_sim_fell(lua_State* L) {
-  auto* sim = api(L).simulation();
-  lua_pushboolean(L, sim && sim->metrics().fell());
+  const ScenarioPort& run = api(L).port();
+  lua_pushboolean(L, run.isRunning() && run.getMetrics().fell());
   return 1;
 }
 
 int l_sim_distance(lua_State* L) {
-  auto* sim = api(L).simulation();
-  lua_pushnumber(L, sim ? sim->metrics().distance() : 0.0);
+  const ScenarioPort& run = api(L).port();
+  lua_pushnumber(L, run.isRunning() ? run.getMetrics().distance() : 0.0);
   return 1;
 }
 

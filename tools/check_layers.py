@@ -5,6 +5,10 @@ The layers, bottom first, as CMakeLists.txt builds them (one target a folder):
 model < control < params < physics < sim < viz < scripting (bindings/) < app.
 physics sits beside control: neither includes the other. A quoted include names its
 folder ("control/Cpg.h"); a bare name ("LuaSandbox.h") is a file of bindings/.
+
+The scripting layer has one door into a run, sim/ScenarioPort.h: bindings/ must not
+include the run's internals (NARROW_DOOR) and walk Simulation -> Controller ->
+DecisionLayer.
 """
 import pathlib
 import re
@@ -13,6 +17,9 @@ import sys
 ORDER = ["model", "control", "params", "physics", "sim", "viz", "bindings", "app"]
 # Pairs that are not ordered although one comes before the other in ORDER.
 UNRELATED = {("physics", "control"), ("physics", "params")}
+# What bindings/ reaches only through sim/ScenarioPort.h.
+NARROW_DOOR = {"sim/Simulation.h", "sim/Runner.h", "control/Controller.h", "control/DecisionLayer.h",
+               "control/Cpg.h", "control/StepPlanner.h", "control/HeadingControl.h"}
 
 root = pathlib.Path(__file__).resolve().parent.parent
 include = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
@@ -26,6 +33,9 @@ for path in sorted(list((root / "src").rglob("*.[ch]*")) + list((root / "binding
     for m in include.finditer(path.read_text()):
         inc = m.group(1)
         target = inc.split("/")[0] if "/" in inc else "bindings"
+        if folder == "bindings" and inc in NARROW_DOOR:
+            bad.append(f"{rel}: includes \"{inc}\": the scripting layer reaches a run through sim/ScenarioPort.h only")
+            continue
         if target == folder:
             continue
         if target not in ORDER:
