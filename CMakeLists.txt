@@ -91,7 +91,7 @@ add_library(crawlsim_control STATIC
 crawlsim_layer(crawlsim_control)
 target_link_libraries(crawlsim_control PUBLIC crawlsim_model Eigen3::Eigen)
 
-add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp)
+add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp src/params/ScenarioOptions.cpp)
 crawlsim_layer(crawlsim_params)
 target_link_libraries(crawlsim_params PUBLIC crawlsim_control)
 

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "BindingSupport.h"
-#include "LuaFormat.h"
 #include "ScenarioApi.h"
 #include "TableReader.h"
+#include "params/ScenarioOptions.h"
 
 namespace crawlsim {
 namespace {
@@ -30,12 +30,17 @@ int l_scenario(lua_State* L) {
     c.step = t.number("step", c.step);
     t.string("description", "");
     t.rejectUnknown();
-    if (c.duration <= 0 || c.duration > 3600) t.fail("duration", "must be in (0, 3600] s, got " + formatMessageNumber(c.duration));
-    if (seed < 0 || seed != std::floor(seed) || seed > 9.007e15) t.fail("seed", "must be a non-negative integer");
+    // The numeric options' ranges: params/ScenarioOptions.h.
+    auto check = [&t](const char* field, double v) {
+      const std::string why = checkOption(scenarioOption(field), v);
+      if (!why.empty()) t.fail(field, why);
+    };
+    check("duration", c.duration);
+    check("seed", seed);
     c.seed = static_cast<std::uint64_t>(seed);
     if (!a.seedOverride()) sandboxOf(L).seedRandom(c.seed);
-    if (c.log_dt < 0.001 || c.log_dt > 10) t.fail("log_dt", "must be in [0.001, 10] s");
-    if (c.step < 1e-5 || c.step > 0.005) t.fail("step", "must be in [1e-05, 0.005] s");
+    check("log_dt", c.log_dt);
+    check("step", c.step);
     if (c.name.empty()) t.fail("name", "must not be empty");
   } catch (const LuaError& e) {
     return luaL_error(L, "%s", e.what());

@@ -9,6 +9,8 @@ namespace crawlsim {
 
 class ScenarioApi;
 
+// The numeric fields' units, ranges and defaults: params/ScenarioOptions.h (a test keeps
+// these defaults equal to its).
 struct ScenarioConfig {
   std::string name;
   std::string file;

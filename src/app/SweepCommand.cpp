@@ -34,6 +34,7 @@
 #include "app/RunCommand.h"
 #include "ModelLoader.h"
 #include "params/ParamRegistry.h"
+#include "params/ScenarioOptions.h"
 #include "sim/Simulation.h"
 
 namespace fs = std::filesystem;
@@ -121,7 +122,8 @@ SweepSpec readSweepSpec(LuaSandbox& lua, const std::string& file) {
   if (base.empty()) t.fail("base", "is missing (the base scenario file)");
   s.base = (fs::path(file).parent_path() / base).lexically_normal().string();
   s.duration = t.number("duration", 0.0);
-  if (s.duration < 0 || s.duration > 3600) t.fail("duration", "must be in [0, 3600] s");
+  const double maxDuration = scenarioOption("duration").max;  // 0: the base scenario's
+  if (s.duration < 0 || s.duration > maxDuration) t.fail("duration", fmt::format("must be in [0, {}] s", maxDuration));
   lua_getfield(L, -1, "setup");
   if (!lua_isnil(L, -1) && !lua_isfunction(L, -1)) t.fail("setup", "must be a function(point)");
   s.has_setup = lua_isfunction(L, -1);
@@ -225,8 +227,8 @@ void validateAxes(const SweepSpec& s, const std::string& file) {
     for (std::size_t k = 0; k < axis.values.size(); ++k) {
       const AxisValue& v = axis.values[k];
       if (!v.is_number) throw LuaError(fmt::format("{}: value {} (\"{}\") must be a number", where, k + 1, v.text));
-      ControllerParams scratch;
-      const std::string why = setParam(scratch, *spec, v.number);
+      // The range only: relations between axes are checked on each point's combination.
+      const std::string why = checkParamValue(*spec, v.number);
       if (!why.empty()) throw LuaError(fmt::format("{}: value {} ({:g}): {}", where, k + 1, v.number, why));
     }
   }
@@ -424,13 +426,19 @@ void openPoint(ScenarioSession& session, const std::string& sweepFile, const Swe
   OpenOptions open;
   if (spec.duration > 0) open.duration = spec.duration;
   open.start_simulation = mode != PointMode::kSetupOnly;
-  open.before_start = [&](ScenarioSession&) {
-    // Dotted axis names are live parameters: "cpg.mu" = 0.25 (the baseline's too).
+  open.before_start = [&](ScenarioSession& opened) {
+    // Dotted axis names are live parameters: "cpg.mu" = 0.25 (the baseline's too). Their
+    // ranges were checked (validateAxes); the relations between them (a reach window's
+    // start <= its end) hold for the point's values together, whatever the axes' order.
+    ControllerParams& params = opened.api().params();
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
       if (!spec.axes[a].live()) continue;
-      const std::string code = spec.axes[a].name + " = " + fmt::format("{:.17g}", values[a].number);
-      lua.runString(code, "=sweep axis " + spec.axes[a].name, 0);
+      const auto dot = spec.axes[a].name.find('.');
+      const std::string_view name(spec.axes[a].name);
+      findParam(name.substr(0, dot), name.substr(dot + 1))->ref(params) = values[a].number;
     }
+    const std::string broken = checkParamRelations(params);
+    if (!broken.empty()) throw LuaError(broken);
     if (recordBaseline) return;
     // The point's table, the baseline's natural landings, then setup.
     lua_newtable(L);

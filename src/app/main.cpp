@@ -12,6 +12,7 @@
 #include "app/RunCommand.h"
 #include "app/SnapshotCommand.h"
 #include "app/SweepCommand.h"
+#include "params/ScenarioOptions.h"
 
 #ifndef CRAWLSIM_VERSION
 #define CRAWLSIM_VERSION "0.0.0"
@@ -39,10 +40,10 @@ int main(int argc, char** argv) {
   runCmd->add_option("scenario", run.scenario, "Scenario script (Lua 5.4)")->required()->check(luaScript("scenario"));
   auto* outOpt = runCmd->add_option("--out", out, "Output folder (default out/<scenario name>/)");
   auto* durOpt = runCmd->add_option("--duration", duration, "Simulated seconds (overrides the scenario's)")
-                     ->check(numberIn(1e-3, 3600.0, "s"));
+                     ->check(numberIn(1e-3, scenarioOption("duration").max, "s"));
   // The scenario's seed field has the same range (a Lua number holds integers up to 2^53).
   auto* seedOpt = runCmd->add_option("--seed", seed, "Random seed (overrides the scenario's)")
-                      ->check(integerIn(0, 9007199254740991LL));
+                      ->check(integerIn(0, static_cast<long long>(scenarioOption("seed").max)));
   runCmd->add_flag("--quiet", run.quiet, "No progress line");
   runCmd->add_flag("--viz", run.viz, "Show the 3D view (needs a display)");
 

@@ -77,7 +77,7 @@ std::vector<std::string> paramNames(std::string_view group) {
   return out;
 }
 
-std::string setParam(ControllerParams& p, const ParamSpec& spec, double value) {
+std::string checkParamValue(const ParamSpec& spec, double value) {
   std::ostringstream msg;
   if (!std::isfinite(value)) {
     msg << spec.fullName() << " must be a finite number in [" << spec.min << ", " << spec.max << "] " << spec.unit;
@@ -90,6 +90,54 @@ std::string setParam(ControllerParams& p, const ParamSpec& spec, double value) {
   if (spec.integral && value != 0 && value != 1) {
     msg << spec.fullName() << " must be 0 or 1 (or a boolean)";
     return msg.str();
+  }
+  return {};
+}
+
+const std::vector<ParamRelation>& paramRelations() {
+  static const std::vector<ParamRelation> relations = {
+      {"decision.reach_window_start", "decision.reach_window_end", "the reach window would be empty: no reach could start"},
+  };
+  return relations;
+}
+
+namespace {
+
+const ParamSpec* findFull(const std::string& full) {
+  const auto dot = full.find('.');
+  return findParam(std::string_view(full).substr(0, dot), std::string_view(full).substr(dot + 1));
+}
+
+// (p is not changed: ParamSpec::ref is the registry's one accessor, a non-const one.)
+std::string describeBroken(const ParamRelation& r, ControllerParams& p) {
+  std::ostringstream msg;
+  msg << r.lower << " = " << findFull(r.lower)->ref(p) << " must not exceed " << r.upper << " = "
+      << findFull(r.upper)->ref(p) << " (" << r.reason << ")";
+  return msg.str();
+}
+
+bool holds(const ParamRelation& r, ControllerParams& p) { return findFull(r.lower)->ref(p) <= findFull(r.upper)->ref(p); }
+
+}  // namespace
+
+std::string checkParamRelations(const ControllerParams& p) {
+  ControllerParams q = p;
+  for (const auto& r : paramRelations())
+    if (!holds(r, q)) return describeBroken(r, q);
+  return {};
+}
+
+std::string setParam(ControllerParams& p, const ParamSpec& spec, double value) {
+  std::string err = checkParamValue(spec, value);
+  if (!err.empty()) return err;
+  // Only this field's relations: one broken before (set in C++) does not block other writes.
+  ControllerParams after = p;
+  spec.ref(after) = value;
+  for (const auto& r : paramRelations()) {
+    if (r.lower != spec.fullName() && r.upper != spec.fullName()) continue;
+    if (holds(r, after)) continue;
+    const std::string other = r.lower == spec.fullName() ? r.upper : r.lower;
+    return describeBroken(r, after) + "; to move both, set " + other + " first";
   }
   spec.ref(p) = value;
   return {};

@@ -26,7 +26,20 @@ std::vector<std::string> paramGroups();
 const ParamSpec* findParam(std::string_view group, std::string_view name);
 std::vector<std::string> paramNames(std::string_view group);
 
-// Validates then writes; returns "" or a message naming the field and its valid range.
+// A relation between two live parameters that their ranges cannot say: lower <= upper.
+struct ParamRelation {
+  std::string lower, upper;  // full names, "decision.reach_window_start"
+  std::string reason;        // what breaking it would mean
+};
+const std::vector<ParamRelation>& paramRelations();
+
+// The range check alone: "" or a message naming the field and its valid range.
+std::string checkParamValue(const ParamSpec& spec, double value);
+// "" when p keeps every relation, else a message naming both fields of the first broken one.
+std::string checkParamRelations(const ControllerParams& p);
+
+// Validates (range, then the relations of this field with the others as they are now)
+// then writes; returns "" or a message naming the field(s) and what is valid.
 std::string setParam(ControllerParams& p, const ParamSpec& spec, double value);
 
 }  // namespace crawlsim
