@@ -243,7 +243,6 @@ void LuaSandbox::seedRandom(std::uint64_t seed) {
 }
 
 void LuaSandbox::setModuleDirectory(const std::string& dir) {
-  module_dir_ = dir;
   lua_pushstring(L_, dir.c_str());
   lua_setfield(L_, LUA_REGISTRYINDEX, "crawlsim.moddir");
 }

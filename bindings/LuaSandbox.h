@@ -64,7 +64,6 @@ class LuaSandbox {
   // it; the stop lasts until the outermost protected call has returned.
   bool stopped() const { return stop_ != Stop::None; }
 
-  std::size_t memoryInUse() const { return used_; }
   const SandboxLimits& limits() const { return limits_; }
 
   // Directory from which `require` may load helper modules ("" = require disabled).
@@ -88,7 +87,6 @@ class LuaSandbox {
   static_assert(std::atomic<bool>::is_always_lock_free);
   Stop stop_ = Stop::None;
   int depth_ = 0;  // protected calls running (nested ones: callbacks from C++ called by Lua)
-  std::string module_dir_;
 };
 
 // The sandbox that owns a lua_State (stored in the state's extra space).

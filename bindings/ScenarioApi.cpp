@@ -43,14 +43,7 @@ void ScenarioApi::load(const std::string& path) {
     if (stem.size() > 4 && stem.substr(stem.size() - 4) == ".lua") stem.resize(stem.size() - 4);
     config_.name = stem;
   }
-  loading_ = true;
-  try {
-    lua_.runFile(path, 0);
-  } catch (...) {
-    loading_ = false;
-    throw;
-  }
-  loading_ = false;
+  lua_.runFile(path, 0);
 }
 
 void ScenarioApi::attach(Simulation* sim) {

@@ -121,8 +121,6 @@ class ScenarioApi : public RunObserver {
   ScenarioPort& port() { return port_; }
   const ScenarioPort& port() const { return port_; }
   ControllerParams& params() { return port_.updParams(); }
-  LuaSandbox& lua() { return lua_; }
-  bool loading() const { return loading_; }
   double currentTime() const { return port_.getTime(); }
 
  private:
@@ -135,7 +133,6 @@ class ScenarioApi : public RunObserver {
   MarkIndex timed_index_;    // ids of run_.timed_marks
   std::optional<std::uint64_t> seed_override_;
   ScenarioPort port_;
-  bool loading_ = false;
   bool in_rule_ = false;  // a decision rule runs: the marks must not change under it
   RunState run_;
 };

@@ -501,7 +501,12 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   // that does not fit in the run leaves its columns empty and says why in `error`.
   std::vector<std::string> why;
   const double tReach = m && m->reach_start_s ? *m->reach_start_s : NAN;
-  const double tEnd = m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + 0.6 : NAN);
+  // A reach that touched down but never reached its mark is taken to end this long after
+  // the touchdown: the default decision.touch_time (0.5 s) and 0.1 s more, about when a
+  // reached one would have ended.
+  constexpr double kUnreachedReachEnd = 0.6;  // s
+  const double tEnd =
+      m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + kUnreachedReachEnd : NAN);
   auto fits = [&](double a, double b) { return a >= -1e-9 && b > a && b <= tRun + 1e-9; };
   auto speed = [&](double a, double b) { return fits(a, b) ? met.distanceBetween(a, b) / (b - a) : NAN; };
   const double tPlain = baseline->travel.empty() ? 0.0 : baseline->travel.back().first;
@@ -514,6 +519,8 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
     return (at(b) - at(a)) / (b - a);
   };
   auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  // s: windows of several gait cycles (~1 s each), so the speed's swing within a cycle
+  // averages out; longer after the reach, where the gait settles back.
   constexpr double kBefore = 3.0, kAfter = 5.0;
   if (!m) why.push_back("no mark in the point, so no speed or recovery windows");
   else if (!std::isfinite(tReach)) why.push_back("no reach started, so no speed or recovery windows");
@@ -534,7 +541,9 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   // (1 s window) is back to 95 % of the plain crawl's over the same window. Empty, with
   // the reason, when no window fits, the robot fell or it did not recover within the run.
   double recovery = NAN;
-  constexpr double kWindow = 1.0, kEvery = 0.05;
+  constexpr double kWindow = 1.0, kEvery = 0.05;  // s: one gait cycle, tried every 50 ms
+  // "Recovered": within 5 % of the plain crawl's speed over the same window (README).
+  constexpr double kRecovered = 0.95;
   if (std::isfinite(tEnd)) {
     if (met.fell()) {
       why.push_back("recovery_time_s: the robot fell");
@@ -543,7 +552,7 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
                                 "run's end ({:g} s)", kWindow, tEnd, tRun));
     } else {
       for (double t = tEnd; t + kWindow <= tRun + 1e-9; t += kEvery) {
-        if (speed(t, t + kWindow) >= 0.95 * plainSpeed(t, t + kWindow)) {
+        if (speed(t, t + kWindow) >= kRecovered * plainSpeed(t, t + kWindow)) {
           recovery = t - tEnd;
           break;
         }

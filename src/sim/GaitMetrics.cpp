@@ -12,6 +12,10 @@ double yawOf(const RobotSensors& s) {
   return std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0));
 }
 constexpr double kDebounce = 0.03;  // s without contact before a new touchdown counts
+// s between the stored travel samples (distanceBetween): fine next to a gait cycle (~1 s).
+constexpr double kTravelSampleDt = 0.01;
+// deg: a torso tilted further than this has fallen over (the contract's definition of a fall).
+constexpr double kFallTiltDeg = 45.0;
 }  // namespace
 
 double GaitMetrics::calcTiltDeg(const RobotSensors& s) {
@@ -29,7 +33,7 @@ void GaitMetrics::start(const RobotSensors& s) {
   }
   travel_.clear();
   travel_.emplace_back(t_, 0.0);
-  next_sample_ = t_ + 0.01;
+  next_sample_ = t_ + kTravelSampleDt;
 }
 
 void GaitMetrics::add(const RobotSensors& s, double dt) {
@@ -42,14 +46,15 @@ void GaitMetrics::add(const RobotSensors& s, double dt) {
   yaw_ += dy;  // unwrapped
   if (t_ >= next_sample_) {
     travel_.emplace_back(t_, distance());
-    next_sample_ += 0.01;
+    next_sample_ += kTravelSampleDt;
   }
 
   if (t_ > warmup_) {
     counted_time_ += dt;
-    const ContactSite sites[4] = {ContactSite::LeftHand, ContactSite::RightHand, ContactSite::LeftKnee,
-                                  ContactSite::RightKnee};
-    for (int l = 0; l < 4; ++l)
+    // The contact that stands for each limb's ground phase, in Limb order.
+    const ContactSite sites[kNumLimbs] = {ContactSite::LeftHand, ContactSite::RightHand, ContactSite::LeftKnee,
+                                          ContactSite::RightKnee};
+    for (int l = 0; l < kNumLimbs; ++l)
       if (s.contact[index(sites[l])].touching) contact_time_[l] += dt;
   }
   for (int h = 0; h < 2; ++h) {
@@ -69,7 +74,7 @@ void GaitMetrics::add(const RobotSensors& s, double dt) {
       }
     }
     const double tilt = calcTiltDeg(s);
-    if (tilt > 45.0) {
+    if (tilt > kFallTiltDeg) {
       fall_time_ = t_;
       fall_reason_ = "torso tilted " + std::to_string(static_cast<int>(tilt)) + " deg";
     }

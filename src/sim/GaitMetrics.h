@@ -29,7 +29,6 @@ class GaitMetrics {
   double headingChangeDeg() const;
   double dutyFactor(int limb) const;   // arms: hands; legs: knees
   const std::vector<Touchdown>& touchdowns() const { return touchdowns_; }
-  double lastTime() const { return t_; }
   // Torso travel between two times (linear in the stored 10 ms samples).
   double distanceBetween(double t0, double t1) const;
 

@@ -48,7 +48,6 @@ class ScenarioPort {
   const GaitMetrics& getMetrics() const;
 
   // --- Live parameters (the run's, and before it the ones it will start with). ---
-  const ControllerParams& getParams() const { return params_; }
   ControllerParams& updParams() { return params_; }
 
   // --- Decision rules (while running only). ---

@@ -25,7 +25,6 @@ class TrajectoryLog : public RunObserver {
   void append(const Simulation& sim);
   void flush();
   void close();
-  bool isOpen() const { return file_ != nullptr; }
 
   void setEverySteps(long steps) { every_steps_ = steps < 1 ? 1 : steps; }
   void onStart(const Simulation& sim) override { append(sim); }
