@@ -21,7 +21,8 @@ UNRELATED = {("physics", "control"), ("physics", "params")}
 NARROW_DOOR = {"sim/Simulation.h", "sim/Runner.h", "control/Controller.h", "control/DecisionLayer.h",
                "control/Cpg.h", "control/StepPlanner.h", "control/HeadingControl.h"}
 
-root = pathlib.Path(__file__).resolve().parent.parent
+# The tree to check: the repository, or a folder given as the first argument (the tests).
+root = pathlib.Path(sys.argv[1]).resolve() if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent
 include = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 bad = []
 for path in sorted(list((root / "src").rglob("*.[ch]*")) + list((root / "bindings").glob("*.[ch]*"))):
