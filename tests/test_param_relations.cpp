@@ -107,18 +107,17 @@ TEST(ParamRelations, SweepChecksEachPointsValuesTogether) {
   const std::string base = std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl_only.lua";
   // start 0.9 with the default end (0.85) breaks the window, with end 0.95 it does not:
   // the axes are applied together, so their order does not matter.
-  const fs::path good = writeIn(d, "good.lua",
-                                "sweep{ name = \"w\", base = \"" + base + "\", duration = 0.2, axes = {\n"
-                                "  { name = \"decision.reach_window_start\", values = { 0.9 } },\n"
-                                "  { name = \"decision.reach_window_end\", values = { 0.95 } } } }\n");
-  const CommandResult ok = crawlsim::test::runCrawlsim("sweep " + good.string() + " --quiet --out " + (d / "good").string());
+  auto sweepWithEnd = [&](const std::string& name, const std::string& end) {
+    const fs::path file = writeIn(d, name + ".lua",
+                                  "sweep{ name = \"w\", base = \"" + base + "\", duration = 0.2, axes = {\n"
+                                  "  { name = \"decision.reach_window_start\", values = { 0.9 } },\n"
+                                  "  { name = \"decision.reach_window_end\", values = { " + end + " } } } }\n");
+    return crawlsim::test::runCrawlsim("sweep " + file.string() + " --quiet --out " + (d / name).string());
+  };
+  const CommandResult ok = sweepWithEnd("good", "0.95");
   EXPECT_EQ(ok.code, 0) << ok.output;
-  const fs::path bad = writeIn(d, "bad.lua",
-                               "sweep{ name = \"w\", base = \"" + base + "\", duration = 0.2, axes = {\n"
-                               "  { name = \"decision.reach_window_start\", values = { 0.9 } },\n"
-                               "  { name = \"decision.reach_window_end\", values = { 0.5 } } } }\n");
-  const CommandResult no = crawlsim::test::runCrawlsim("sweep " + bad.string() + " --quiet --out " + (d / "bad").string());
-  EXPECT_NE(no.code, 0) << no.output;
+  const CommandResult no = sweepWithEnd("bad", "0.5");
+  EXPECT_EQ(no.code, 2) << no.output;
   EXPECT_TRUE(has(no, "decision.reach_window_start = 0.9 must not exceed decision.reach_window_end = 0.5")) << no.output;
 }
 
