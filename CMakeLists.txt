@@ -91,7 +91,7 @@ add_library(crawlsim_control STATIC
 crawlsim_layer(crawlsim_control)
 target_link_libraries(crawlsim_control PUBLIC crawlsim_model Eigen3::Eigen)
 
-add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp)
+add_library(crawlsim_params STATIC src/params/ParamRegistry.cpp src/params/ScenarioOptions.cpp)
 crawlsim_layer(crawlsim_params)
 target_link_libraries(crawlsim_params PUBLIC crawlsim_control)
 
@@ -113,7 +113,8 @@ add_library(crawlsim_sim STATIC
   src/sim/TrajectoryLog.cpp
   src/sim/EventLog.cpp
   src/sim/RunSummary.cpp
-  src/sim/Runner.cpp)
+  src/sim/Runner.cpp
+  src/sim/ScenarioPort.cpp)
 crawlsim_layer(crawlsim_sim)
 target_link_libraries(crawlsim_sim PUBLIC crawlsim_physics crawlsim_control crawlsim_params
                       PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
@@ -130,6 +131,15 @@ add_library(crawlsim_scripting STATIC
   bindings/ApiNames.cpp
   bindings/LuaFormat.cpp
   bindings/ScenarioApi.cpp
+  bindings/ScenarioSetup.cpp
+  bindings/MarkApi.cpp
+  bindings/TimerApi.cpp
+  bindings/ParamApi.cpp
+  bindings/SimView.cpp
+  bindings/ExpectApi.cpp
+  bindings/RuleApi.cpp
+  bindings/EventApi.cpp
+  bindings/ProtectedGlobals.cpp
   bindings/ModelLoader.cpp)
 crawlsim_layer(crawlsim_scripting)
 target_include_directories(crawlsim_scripting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bindings)

@@ -34,6 +34,7 @@
 #include "app/RunCommand.h"
 #include "ModelLoader.h"
 #include "params/ParamRegistry.h"
+#include "params/ScenarioOptions.h"
 #include "sim/Simulation.h"
 
 namespace fs = std::filesystem;
@@ -121,7 +122,8 @@ SweepSpec readSweepSpec(LuaSandbox& lua, const std::string& file) {
   if (base.empty()) t.fail("base", "is missing (the base scenario file)");
   s.base = (fs::path(file).parent_path() / base).lexically_normal().string();
   s.duration = t.number("duration", 0.0);
-  if (s.duration < 0 || s.duration > 3600) t.fail("duration", "must be in [0, 3600] s");
+  const double maxDuration = scenarioOption("duration").max;  // 0: the base scenario's
+  if (s.duration < 0 || s.duration > maxDuration) t.fail("duration", fmt::format("must be in [0, {}] s", maxDuration));
   lua_getfield(L, -1, "setup");
   if (!lua_isnil(L, -1) && !lua_isfunction(L, -1)) t.fail("setup", "must be a function(point)");
   s.has_setup = lua_isfunction(L, -1);
@@ -225,8 +227,8 @@ void validateAxes(const SweepSpec& s, const std::string& file) {
     for (std::size_t k = 0; k < axis.values.size(); ++k) {
       const AxisValue& v = axis.values[k];
       if (!v.is_number) throw LuaError(fmt::format("{}: value {} (\"{}\") must be a number", where, k + 1, v.text));
-      ControllerParams scratch;
-      const std::string why = setParam(scratch, *spec, v.number);
+      // The range only: relations between axes are checked on each point's combination.
+      const std::string why = checkParamValue(*spec, v.number);
       if (!why.empty()) throw LuaError(fmt::format("{}: value {} ({:g}): {}", where, k + 1, v.number, why));
     }
   }
@@ -424,13 +426,19 @@ void openPoint(ScenarioSession& session, const std::string& sweepFile, const Swe
   OpenOptions open;
   if (spec.duration > 0) open.duration = spec.duration;
   open.start_simulation = mode != PointMode::kSetupOnly;
-  open.before_start = [&](ScenarioSession&) {
-    // Dotted axis names are live parameters: "cpg.mu" = 0.25 (the baseline's too).
+  open.before_start = [&](ScenarioSession& opened) {
+    // Dotted axis names are live parameters: "cpg.mu" = 0.25 (the baseline's too). Their
+    // ranges were checked (validateAxes); the relations between them (a reach window's
+    // start <= its end) hold for the point's values together, whatever the axes' order.
+    ControllerParams& params = opened.api().params();
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
       if (!spec.axes[a].live()) continue;
-      const std::string code = spec.axes[a].name + " = " + fmt::format("{:.17g}", values[a].number);
-      lua.runString(code, "=sweep axis " + spec.axes[a].name, 0);
+      const auto dot = spec.axes[a].name.find('.');
+      const std::string_view name(spec.axes[a].name);
+      findParam(name.substr(0, dot), name.substr(dot + 1))->ref(params) = values[a].number;
     }
+    const std::string broken = checkParamRelations(params);
+    if (!broken.empty()) throw LuaError(broken);
     if (recordBaseline) return;
     // The point's table, the baseline's natural landings, then setup.
     lua_newtable(L);
@@ -493,7 +501,12 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   // that does not fit in the run leaves its columns empty and says why in `error`.
   std::vector<std::string> why;
   const double tReach = m && m->reach_start_s ? *m->reach_start_s : NAN;
-  const double tEnd = m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + 0.6 : NAN);
+  // A reach that touched down but never reached its mark is taken to end this long after
+  // the touchdown: the default decision.touch_time (0.5 s) and 0.1 s more, about when a
+  // reached one would have ended.
+  constexpr double kUnreachedReachEnd = 0.6;  // s
+  const double tEnd =
+      m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + kUnreachedReachEnd : NAN);
   auto fits = [&](double a, double b) { return a >= -1e-9 && b > a && b <= tRun + 1e-9; };
   auto speed = [&](double a, double b) { return fits(a, b) ? met.distanceBetween(a, b) / (b - a) : NAN; };
   const double tPlain = baseline->travel.empty() ? 0.0 : baseline->travel.back().first;
@@ -506,6 +519,8 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
     return (at(b) - at(a)) / (b - a);
   };
   auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  // s: windows of several gait cycles (~1 s each), so the speed's swing within a cycle
+  // averages out; longer after the reach, where the gait settles back.
   constexpr double kBefore = 3.0, kAfter = 5.0;
   if (!m) why.push_back("no mark in the point, so no speed or recovery windows");
   else if (!std::isfinite(tReach)) why.push_back("no reach started, so no speed or recovery windows");
@@ -526,7 +541,9 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   // (1 s window) is back to 95 % of the plain crawl's over the same window. Empty, with
   // the reason, when no window fits, the robot fell or it did not recover within the run.
   double recovery = NAN;
-  constexpr double kWindow = 1.0, kEvery = 0.05;
+  constexpr double kWindow = 1.0, kEvery = 0.05;  // s: one gait cycle, tried every 50 ms
+  // "Recovered": within 5 % of the plain crawl's speed over the same window (README).
+  constexpr double kRecovered = 0.95;
   if (std::isfinite(tEnd)) {
     if (met.fell()) {
       why.push_back("recovery_time_s: the robot fell");
@@ -535,7 +552,7 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
                                 "run's end ({:g} s)", kWindow, tEnd, tRun));
     } else {
       for (double t = tEnd; t + kWindow <= tRun + 1e-9; t += kEvery) {
-        if (speed(t, t + kWindow) >= 0.95 * plainSpeed(t, t + kWindow)) {
+        if (speed(t, t + kWindow) >= kRecovered * plainSpeed(t, t + kWindow)) {
           recovery = t - tEnd;
           break;
         }
