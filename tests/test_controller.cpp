@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -296,6 +297,41 @@ TEST(Controller, MissedMarkHasAReasonAndAnEvent) {
   EXPECT_EQ(events[0].detail, reason);
   // The torso passed 1.0 m: the mark was judged (its natural landing distance recorded).
   EXPECT_GT(m.closest_landing_m, params.decision.reach_distance);
+}
+
+}  // namespace
+}  // namespace crawlsim
+
+namespace crawlsim {
+namespace {
+
+// A copied controller (a run's snapshot) is a run of its own: fed the same sensors it gives
+// the commands of the run it was copied from, bit for bit, reaches included, after that
+// run is gone. Two identical runs: the copy is taken from the first, which is then
+// destroyed, and is fed the second's sensors. (Default decision rules that captured the
+// layer they were made in read the destroyed run: a heap-use-after-free under ASan.)
+TEST(Controller, CopyRunsOnAfterTheOriginalIsGone) {
+  ControllerParams paramsA, paramsB;
+  auto runA = std::make_unique<Simulation>(defaultModel(), &paramsA, PhysicsOptions{});
+  Simulation runB(defaultModel(), &paramsB, PhysicsOptions{});
+  for (Simulation* sim : {runA.get(), &runB}) {
+    sim->initialize();
+    sim->controller().decision().addMark(singleMark());
+    for (long k = 0; k < stepsFor(*sim, 3.0); ++k) sim->step();
+  }
+  Controller copy(runA->controller());
+  runA.reset();
+  int reaches = 0;
+  long mismatches = 0;
+  for (long k = 0; k < stepsFor(runB, 3.0); ++k) {
+    runB.step();
+    copy.advance(runB.getStepSize(), runB.getSensors());
+    for (int j = 0; j < kNumJoints; ++j)
+      if (bits(copy.getCommand().target[j]) != bits(runB.controller().getCommand().target[j])) ++mismatches;
+    for (const auto& e : copy.decision().takeEvents()) reaches += e.kind == ReachEvent::Kind::ReachStart;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(reaches, 1) << "the copy's rules started the reach the run's did";
 }
 
 }  // namespace

@@ -23,9 +23,10 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
   arms_[0] = calcArmGeometry(model, Hand::Left);
   arms_[1] = calcArmGeometry(model, Hand::Right);
 
-  rules_.canStartReach = [this](const Context& ctx, Hand h) {
-    const double s = calcSwingProgress(ctx, h);
-    return s >= p_->decision.reach_window_start && s <= p_->decision.reach_window_end;
+  rules_.canStartReach = [](const Context& ctx, Hand h) {
+    const DecisionLayer& d = *ctx.layer;
+    const double s = d.calcSwingProgress(ctx, h);
+    return s >= d.p_->decision.reach_window_start && s <= d.p_->decision.reach_window_end;
   };
   rules_.chooseHand = [](const Context& ctx, const Mark& m) {
     if (m.hand) return *m.hand;
@@ -35,19 +36,21 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     const double dr = std::hypot(hp[1].x() - m.x, hp[1].y() - m.y);
     return dl <= dr ? Hand::Left : Hand::Right;
   };
-  rules_.isReachable = [this](const Context& ctx, const Mark& m, Hand h) {
-    const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h));
-    const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-    const Eigen::Vector2d bias = getLandingBias(ctx, h);
+  rules_.isReachable = [](const Context& ctx, const Mark& m, Hand h) {
+    const DecisionLayer& d = *ctx.layer;
+    const ArmIkResult ik = d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h));
+    const Eigen::Vector3d land = d.predictNaturalLanding(ctx, h);
+    const Eigen::Vector2d bias = d.getLandingBias(ctx, h);
     if (!ik.reachable) return false;
-    return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= p_->decision.reach_distance;
+    return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= d.p_->decision.reach_distance;
   };
-  rules_.shouldRelease = [this](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
+  rules_.shouldRelease = [](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
+    const DecisionLayer& d = *ctx.layer;
     // A planted hand is let go when its swing begins: releasing the goal in stance would
     // pull the arm back to the rhythmic path while the hand is on the ground (it slid).
-    if (p_->decision.hold_through_stance > 0.5 || p_->decision.anchor_stance > 0.5)
-      return calcSwingProgress(ctx, h) >= 0;
-    return task.contact_time >= p_->decision.touch_time;
+    if (d.p_->decision.hold_through_stance > 0.5 || d.p_->decision.anchor_stance > 0.5)
+      return d.calcSwingProgress(ctx, h) >= 0;
+    return task.contact_time >= d.p_->decision.touch_time;
   };
 }
 
@@ -398,7 +401,9 @@ void DecisionLayer::release(const Context& ctx, Hand h, const char* why) {
   task = HandTask{};
 }
 
-void DecisionLayer::update(const Context& ctx, double dt) {
+void DecisionLayer::update(const Context& given, double dt) {
+  Context ctx = given;
+  ctx.layer = this;
   const auto& s = *ctx.sensors;
   Eigen::Vector3d v = s.torso_velocity;
   v.z() = 0;

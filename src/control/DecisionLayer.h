@@ -54,6 +54,9 @@ class DecisionLayer {
     const Cpg* cpg = nullptr;
     std::array<std::array<double, 3>, 2> discrete_u{};  // arms' discrete outputs (flex, abd, elbow)
     std::array<std::array<double, 3>, 2> rhythmic{};    // arms' rhythmic targets now (flex, abd, elbow)
+    // The layer running the rules (set by update()): the default rules read it, never a
+    // captured pointer, so a copied layer (a run's snapshot) runs its own state.
+    const DecisionLayer* layer = nullptr;
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
