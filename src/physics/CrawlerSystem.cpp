@@ -75,8 +75,8 @@ JointTorque calcJointTorque(const JointSpec& spec, double target, double target_
   return r;
 }
 
-// All 16 joints as one force element: as 16 separate Force::MobilityLinearStop elements the
-// stops cost a cache lookup each per step.
+// All 12 actuated joints' servos and stops as one force element: as separate
+// Force::MobilityLinearStop elements the stops cost a cache lookup each per step.
 class JointForce : public Force::Custom::Implementation {
  public:
   explicit JointForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}

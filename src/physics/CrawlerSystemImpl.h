@@ -19,7 +19,9 @@ struct SphereSite {
 };
 
 // Sphere against the ground plane z = 0: linear spring-damper normal force clamped at
-// zero, regularised Coulomb friction. One function used by the force and the sensors.
+// zero; friction a stick-slip tangential spring-damper capped at the Coulomb force (or
+// regularised Coulomb when contact.tangential_stiffness = 0). One function used by the
+// force and the sensors.
 struct SphereContact {
   bool touching = false;
   double depth = 0, normal_force = 0;
