@@ -9,6 +9,7 @@ const std::vector<ApiName>& apiNames() {
       {"scenario", "scenario{ name=, duration=, seed=, model=, log_dt=, step= }", "the run's settings (at the top level)"},
       {"mark", "mark{ id=, x=, y=, radius=0.03, hand=, from=0 }", "a mark to put a hand on (m, ground frame), in the run from time from (s)"},
       {"remove_mark", "remove_mark(id) -> boolean", "makes a mark inactive"},
+      {"natural_landing", "natural_landing(hand [, after=0]) -> x, y, t", "where a plain crawl of this scenario first puts that hand (\"left\"/\"right\") down after `after` s"},
       {"at", "at(t, fn)", "fn() once when simulated time reaches t (s)"},
       {"every", "every(dt, fn)", "fn() every dt seconds from now"},
       {"on", "on(event, fn)", "fn(...) at each event: stance, swing, reach_start, touchdown, reached, released, skipped_unsafe, missed, fall"},

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "BindingSupport.h"
 #include "LuaFormat.h"
@@ -13,6 +15,10 @@
 
 namespace crawlsim {
 namespace {
+
+// s: the latest time a natural landing may be asked after (each call runs a plain crawl
+// that long plus ScenarioPort::kNaturalLandingWindow, ~1 s of compute per 80 s).
+constexpr double kMaxNaturalLandingAfter = 600;
 
 // mark{ id=, x=, y=, radius=0.03, hand="left"|"right", from=0 }
 int l_mark(lua_State* L) {
@@ -51,11 +57,40 @@ int l_remove_mark(lua_State* L) {
   return 1;
 }
 
+// natural_landing(hand [, after=0]) -> x, y, t: where a plain crawl of this scenario (its
+// model, the parameters as set so far, no marks) first puts that hand down after `after` s.
+// Marks laid on natural landings take them from here, not from typed coordinates.
+int l_natural_landing(lua_State* L) {
+  auto& a = api(L);
+  if (a.inRule()) return luaL_error(L, "natural_landing() cannot be called inside a decision rule (use at() or on())");
+  const std::string hand = luaL_checkstring(L, 1);
+  if (hand != "left" && hand != "right")
+    return luaL_error(L, "natural_landing: hand must be \"left\" or \"right\", got \"%s\"", hand.c_str());
+  const double after = luaL_optnumber(L, 2, 0.0);
+  if (!std::isfinite(after) || after < 0 || after > kMaxNaturalLandingAfter)
+    return luaL_error(L, "natural_landing: after must be in [0, %g] s, got %s", kMaxNaturalLandingAfter,
+                      formatMessageNumber(after).c_str());
+  std::optional<Touchdown> td;
+  try {
+    td = a.port().findNaturalLanding(hand + "_arm", after);
+  } catch (const std::exception& e) {
+    return luaL_error(L, "natural_landing: %s", e.what());
+  }
+  if (!td)
+    return luaL_error(L, "natural_landing: a plain crawl put the %s hand down nowhere within %g s after t = %s s",
+                      hand.c_str(), ScenarioPort::kNaturalLandingWindow, formatMessageNumber(after).c_str());
+  lua_pushnumber(L, td->x);
+  lua_pushnumber(L, td->y);
+  lua_pushnumber(L, td->t);
+  return 3;
+}
+
 }  // namespace
 
 void installMarkApi(lua_State* L, ScenarioApi& api) {
   setApiGlobal(L, api, "mark", l_mark);
   setApiGlobal(L, api, "remove_mark", l_remove_mark);
+  setApiGlobal(L, api, "natural_landing", l_natural_landing);
 }
 
 void ScenarioApi::addMark(const Mark& in, double from) {

@@ -8,7 +8,8 @@ namespace crawlsim {
 
 class ScenarioApi;
 
-// The globals mark{ id=, x=, y=, radius=, hand=, from= } and remove_mark(id).
+// The globals mark{ id=, x=, y=, radius=, hand=, from= }, remove_mark(id) and
+// natural_landing(hand [, after]).
 void installMarkApi(lua_State* L, ScenarioApi& api);
 
 }  // namespace crawlsim

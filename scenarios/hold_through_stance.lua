@@ -3,5 +3,6 @@
 -- the touch time. Same mark as single_mark.lua.
 scenario{ name = "hold_through_stance", duration = 15.0, seed = 1 }
 decision.hold_through_stance = true
-mark{ id = "m1", x = 1.442, y = 0.234, hand = "left" }
+local x, y = natural_landing("left", 4.5)
+mark{ id = "m1", x = x, y = y + 0.03, hand = "left" }
 expect.reached("m1", 0.03)

@@ -1,9 +1,10 @@
 -- A scripted decision rule: the mark asks for the left hand (so the paper's default rule
 -- gives it to the left hand), but rules.choose_hand sends the right hand instead. The mark
--- lies 1 cm from the right hand's natural landing of crawl_only.lua (1.597, -0.075) at
--- t = 5.27 s, out of the left hand's reach.
+-- lies 1 cm from the right hand's natural landing of a plain crawl (near (1.597, -0.075)
+-- at t = 5.27 s), out of the left hand's reach.
 scenario{ name = "right_hand_override", duration = 8.0, seed = 1 }
-mark{ id = "m1", x = 1.597, y = -0.085, hand = "left" }
+local x, y = natural_landing("right", 5.0)
+mark{ id = "m1", x = x, y = y - 0.01, hand = "left" }
 
 rules.choose_hand = function(mark)
   if mark.id == "m1" then return "right" end

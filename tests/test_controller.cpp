@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -37,12 +38,23 @@ constexpr std::array<int, 6> kArmJoints = {
     jointIndex(Limb::LeftArm, LimbJoint::Distal), jointIndex(Limb::RightArm, LimbJoint::Flex),
     jointIndex(Limb::RightArm, LimbJoint::Abd),   jointIndex(Limb::RightArm, LimbJoint::Distal)};
 
-// scenarios/single_mark.lua: the left hand onto (1.442, 0.234).
+// scenarios/single_mark.lua: the left hand onto a mark 3 cm outside its fifth landing.
+// scenarios/single_mark.lua's mark: 3 cm outside the left hand's fifth landing (the first
+// after 4.5 s) in a plain crawl, taken from that crawl.
 Mark singleMark() {
+  static const Touchdown land = [] {
+    ControllerParams params;
+    Simulation sim(defaultModel(), &params, PhysicsOptions{});
+    sim.initialize();
+    while (sim.getTime() < 6.0) sim.step();
+    for (const auto& td : sim.metrics().touchdowns())
+      if (td.limb == "left_arm" && td.t > 4.5) return td;
+    throw std::runtime_error("a plain crawl made no left touchdown between 4.5 and 6 s");
+  }();
   Mark m;
   m.id = "m1";
-  m.x = 1.442;
-  m.y = 0.234;
+  m.x = land.x;
+  m.y = land.y + 0.03;
   m.hand = Hand::Left;
   return m;
 }

@@ -59,7 +59,8 @@ const RunResult& plainCrawl() {
 // after the reach within 20 % of the same interval of the plain crawl.
 TEST(HandPlacement, SingleMarkSpeedRecovers) {
   const RunResult& plain = plainCrawl();
-  const RunResult r = run({makeMark("m1", 1.442, 0.234, Hand::Left)}, 15.0);
+  const auto land = naturalLanding(plain, "left_arm", 4.5);
+  const RunResult r = run({makeMark("m1", land.first, land.second + 0.03, Hand::Left)}, 15.0);
   ASSERT_EQ(r.marks.size(), 1u);
   const Mark& m = r.marks[0];
   ASSERT_TRUE(m.reached);
@@ -77,8 +78,10 @@ TEST(HandPlacement, SingleMarkSpeedRecovers) {
 
 // two_marks.lua: left then right at the very next step, both within 3 cm, no fall.
 TEST(HandPlacement, TwoMarksInARow) {
-  const RunResult r =
-      run({makeMark("left_mark", 1.442, 0.234, Hand::Left), makeMark("right_mark", 1.597, -0.105, Hand::Right)}, 10.0);
+  const auto left = naturalLanding(plainCrawl(), "left_arm", 4.5), right = naturalLanding(plainCrawl(), "right_arm", 5.0);
+  const RunResult r = run({makeMark("left_mark", left.first, left.second + 0.03, Hand::Left),
+                           makeMark("right_mark", right.first, right.second - 0.03, Hand::Right)},
+                          10.0);
   ASSERT_EQ(r.marks.size(), 2u);
   for (const auto& m : r.marks) {
     EXPECT_TRUE(m.reached) << m.id;

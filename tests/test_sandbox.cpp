@@ -160,7 +160,7 @@ TEST(Sandbox, InterruptStopsTheScript) {
 TEST(Sandbox, RequireLoadsFromTheScenarioLibrary) {
   EXPECT_EQ(runInSandbox("local h = require 'helpers'\n"
                          "assert(h.near(1.0, 1.001, 0.01) and not h.near(1.0, 1.1, 0.01))\n"
-                         "assert(h.natural_landing.left.x == 1.442)\n"
+                         "assert(type(h.natural_landing) == 'table' and type(h.course) == 'function')\n"
                          "assert(require 'helpers' == h, 'modules are loaded once')\n"),
             "");
 }

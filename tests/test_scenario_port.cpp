@@ -3,6 +3,8 @@
 // as the simulation has them; and the layer check that keeps bindings/ behind the door.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -104,6 +106,49 @@ TEST(ScenarioPort, LayerCheckRefusesBindingsReachingPastThePort) {
   EXPECT_EQ(bad.code, 1) << bad.output;
   EXPECT_NE(bad.output.find("bindings/Bad.cpp: includes \"sim/Simulation.h\""), std::string::npos) << bad.output;
   fs::remove_all(root);
+}
+
+// natural_landing(hand, after) is a plain crawl's touchdown: the scenario gets, to the last
+// bit, the first touchdown after `after` that an independent plain crawl here records, and
+// with a live parameter changed before the call, that crawl's (a longer stride moves it).
+TEST(ScenarioPort, NaturalLandingIsThePlainCrawlsTouchdown) {
+  namespace fs = std::filesystem;
+  auto plainTouchdown = [](double mu, const char* limb, double after) {
+    ControllerParams params;
+    params.cpg.mu = mu;
+    Simulation sim(defaultModel(), &params, PhysicsOptions{});
+    sim.initialize();
+    while (sim.getTime() < after + 3.0 - 1e-9) sim.step();
+    for (const auto& td : sim.metrics().touchdowns())
+      if (td.limb == limb && td.t > after) return td;
+    ADD_FAILURE() << "no " << limb << " touchdown after " << after;
+    return Touchdown{};
+  };
+  const Touchdown left = plainTouchdown(0.3, "left_arm", 4.5), right = plainTouchdown(0.3, "right_arm", 5.0);
+  const Touchdown shortLeft = plainTouchdown(0.2, "left_arm", 4.5);
+  ASSERT_GT(std::abs(shortLeft.x - left.x), 0.01) << "the changed parameter must move the landing";
+  const fs::path dir = fs::temp_directory_path() / "crawlsim_natural_landing";
+  fs::create_directories(dir);
+  char text[1024];
+  std::snprintf(text, sizeof text,
+                "scenario{ name = 'nl', duration = 0.01 }\n"
+                "local x, y, t = natural_landing('left', 4.5)\n"
+                "assert(x == %.17g and y == %.17g and t == %.17g, 'left')\n"
+                "x, y = natural_landing('right', 5.0)\n"
+                "assert(x == %.17g and y == %.17g, 'right')\n"
+                "cpg.mu = 0.2\n"
+                "x = natural_landing('left', 4.5)\n"
+                "assert(x == %.17g, 'after cpg.mu = 0.2')\n",
+                left.x, left.y, left.t, right.x, right.y, shortLeft.x);
+  std::ofstream(dir / "nl.lua") << text;
+  const auto ok = test::runCrawlsim("run " + (dir / "nl.lua").string() + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  std::ofstream(dir / "bad.lua") << "scenario{ name = 'bad' }\nnatural_landing('middle')\n";
+  const auto bad = test::runCrawlsim("run " + (dir / "bad.lua").string() + " --quiet --out " + (dir / "out_bad").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.lua:2: natural_landing: hand must be \"left\" or \"right\", got \"middle\""),
+            std::string::npos)
+      << bad.output;
 }
 
 }  // namespace crawlsim

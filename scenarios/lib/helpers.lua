@@ -2,12 +2,21 @@
 -- folder only, scenarios/lib/).
 local helpers = {}
 
--- Where crawl_only.lua (seed 1) puts the hands down on their own: the left hand near
--- t = 4.76 s, the right hand near t = 5.27 s. Marks within ~2 cm of these are reached.
-helpers.natural_landing = {
-  left = { x = 1.442, y = 0.204, t = 4.76 },
-  right = { x = 1.597, y = -0.075, t = 5.27 },
-}
+-- Where a plain crawl of this scenario puts each hand down on its own for the fifth time
+-- (the first touchdown after 4.5 s left, 5.0 s right; with the defaults near 4.76 and
+-- 5.27 s): helpers.natural_landing.left = { x, y, t }. Taken from natural_landing() on
+-- first use, with the parameters as set then. Marks within ~2 cm of these are reached.
+local fifth_step_after = { left = 4.5, right = 5.0 }
+helpers.natural_landing = setmetatable({}, {
+  __index = function(t, hand)
+    local after = fifth_step_after[hand]
+    if not after then error("helpers.natural_landing: no hand '" .. tostring(hand) .. "' (left, right)", 2) end
+    local x, y, at = natural_landing(hand, after)
+    local landing = { x = x, y = y, t = at }
+    rawset(t, hand, landing)
+    return landing
+  end,
+})
 
 -- |a - b| <= tol
 function helpers.near(a, b, tol)
@@ -42,8 +51,8 @@ function helpers.course(o)
   o = o or {}
   local seed = o.seed or 1
   local n = o.n or 8
-  local x = o.start_x or 1.442
-  local track = { left = o.left_y or 0.204, right = o.right_y or -0.075 }
+  local x = o.start_x or helpers.natural_landing.left.x
+  local track = { left = o.left_y or helpers.natural_landing.left.y, right = o.right_y or helpers.natural_landing.right.y }
   local gap_min, gap_max, side = o.gap_min or 0.30, o.gap_max or 0.55, o.side or 0.06
   local hand = o.first or "left"
   local state = (seed * 2654435761 + 12345) % 4294967296

@@ -13,6 +13,19 @@ namespace crawlsim {
 ScenarioSession::ScenarioSession(const std::string& file, std::uint64_t seed)
     : file_(file), lua_({}, seed), api_(lua_, params_) {
   if (!file_.empty()) lua_.setModuleDirectory((fs::path(scenarioDir(file_)) / "lib").string());
+  // natural_landing(): a plain crawl of this scenario as configured so far (its model and
+  // step; the command line's --step and --integrator apply from open() on).
+  api_.port().setPlainCrawl([this](const ControllerParams& p, double until) {
+    const RobotModel model = loadRobotModel(resolveModelPath(config().model, file_.empty() ? "scenarios/repl.lua" : file_));
+    PhysicsOptions physics;
+    physics.step = config().step;
+    if (integrator_) physics.integrator = *integrator_;
+    ControllerParams params = p;
+    Simulation plain(model, &params, physics);
+    plain.initialize();
+    while (plain.getTime() < until - 0.5 * physics.step) plain.step();
+    return plain.metrics().touchdowns();
+  });
 }
 
 void ScenarioSession::load() {

@@ -1,6 +1,8 @@
 #include "sim/ScenarioPort.h"
 
+#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "sim/Simulation.h"
 
@@ -69,6 +71,21 @@ DecisionRules& ScenarioPort::updRules() { return running().controller().decision
 
 double ScenarioPort::calcSwingProgress(const DecisionLayer::Context& ctx, Hand h) const {
   return running().controller().decision().calcSwingProgress(ctx, h);
+}
+
+std::optional<Touchdown> ScenarioPort::findNaturalLanding(const std::string& limb, double after_s) {
+  if (!plain_crawl_) throw std::logic_error("no plain crawl to take natural landings from");
+  const double until = after_s + kNaturalLandingWindow;
+  // The parameters are plain doubles: equal bytes, the same crawl.
+  static_assert(std::is_trivially_copyable_v<ControllerParams> && sizeof(ControllerParams) % sizeof(double) == 0);
+  const bool same = std::memcmp(&plain_params_, &params_, sizeof(ControllerParams)) == 0;
+  if (!same || until > plain_until_) {
+    plain_touchdowns_ = plain_crawl_(params_, until);
+    plain_params_ = params_, plain_until_ = until;
+  }
+  for (const Touchdown& td : plain_touchdowns_)
+    if (td.limb == limb && td.t > after_s && td.t <= until) return td;
+  return std::nullopt;
 }
 
 }  // namespace crawlsim

@@ -5,6 +5,8 @@
 // include of Simulation, Controller or DecisionLayer there), never by walking
 // Simulation -> Controller -> DecisionLayer. Before a run is attached, marks wait here
 // (pending) and enter the run when it is.
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,17 @@ class ScenarioPort {
   // --- Live parameters (the run's, and before it the ones it will start with). ---
   ControllerParams& updParams() { return params_; }
 
+  // --- Natural landings: where a plain crawl of this scenario puts a hand. ---
+  // The plain crawl (the scenario's model and step, the given parameters, no marks) is the
+  // session's to run: it returns the touchdowns up to until_s.
+  using PlainCrawl = std::function<std::vector<Touchdown>(const ControllerParams& params, double until_s)>;
+  void setPlainCrawl(PlainCrawl run) { plain_crawl_ = std::move(run), plain_until_ = -1; }
+  // The first touchdown of `limb` ("left_arm", "right_arm") after after_s in a plain crawl
+  // with the parameters as set now; nullopt if none within kNaturalLandingWindow after it.
+  // One crawl serves every call with the same parameters (a later one runs it longer).
+  std::optional<Touchdown> findNaturalLanding(const std::string& limb, double after_s);
+  static constexpr double kNaturalLandingWindow = 3.0;  // s: three cycles of the crawl
+
   // --- Decision rules (while running only). ---
   const DecisionRules& getRules() const;
   DecisionRules& updRules();
@@ -64,6 +77,10 @@ class ScenarioPort {
   Simulation* sim_ = nullptr;
   std::vector<Mark> pending_;
   mutable MarkIndex pending_index_;  // ids of pending_ (synced lazily)
+  PlainCrawl plain_crawl_;
+  std::vector<Touchdown> plain_touchdowns_;  // of the last plain crawl, run until plain_until_
+  ControllerParams plain_params_{};
+  double plain_until_ = -1;
 };
 
 }  // namespace crawlsim
