@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "control/SupportPolygon.h"
 #include "ModelLoader.h"
@@ -64,6 +65,20 @@ struct SafetyRun {
   bool fell = false;
   Mark mark;
 };
+// The left hand's fifth landing (the first after 4.5 s) in a plain crawl.
+const Touchdown& fifthLeftLanding() {
+  static const Touchdown land = [] {
+    static const RobotModel model = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
+    ControllerParams params;
+    Simulation sim(model, &params, PhysicsOptions{});
+    sim.initialize();
+    while (sim.getTime() < 6.0) sim.step();
+    for (const auto& td : sim.metrics().touchdowns())
+      if (td.limb == "left_arm" && td.t > 4.5) return td;
+    throw std::runtime_error("a plain crawl made no left touchdown between 4.5 and 6 s");
+  }();
+  return land;
+}
 SafetyRun runFarBehindReach(bool check) {
   static const RobotModel model = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
   ControllerParams params;
@@ -72,7 +87,8 @@ SafetyRun runFarBehindReach(bool check) {
   Simulation sim(model, &params, PhysicsOptions{});
   sim.initialize();
   Mark m;
-  m.id = "behind", m.x = 1.442 - 0.19, m.y = 0.204, m.hand = Hand::Left;
+  const Touchdown& land = fifthLeftLanding();
+  m.id = "behind", m.x = land.x - 0.19, m.y = land.y, m.hand = Hand::Left;
   sim.controller().decision().addMark(m);
   const long n = std::lround(8.0 / sim.getStepSize());
   for (long k = 0; k < n && !sim.metrics().fell(); ++k) sim.step();
@@ -100,8 +116,9 @@ TEST(SafetyCheck, RefusalLeavesOtherMarksOpen) {
   Simulation sim(model, &params, PhysicsOptions{});
   sim.initialize();
   Mark behind, natural;
-  behind.id = "behind", behind.x = 1.442 - 0.19, behind.y = 0.204, behind.hand = Hand::Left;
-  natural.id = "natural", natural.x = 1.442, natural.y = 0.214, natural.hand = Hand::Left;
+  const Touchdown& land = fifthLeftLanding();
+  behind.id = "behind", behind.x = land.x - 0.19, behind.y = land.y, behind.hand = Hand::Left;
+  natural.id = "natural", natural.x = land.x, natural.y = land.y + 0.01, natural.hand = Hand::Left;
   sim.controller().decision().addMark(behind);
   sim.controller().decision().addMark(natural);
   std::vector<ReachEvent> events;
