@@ -18,6 +18,7 @@ namespace crawlsim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kMaxGravity = 30;  // m/s^2: above Jupiter's surface gravity (24.8) a model is mistyped
 
 Vec3d toVec3d(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -136,11 +137,19 @@ void fitArmModel(RobotModel& m, const UrdfCrawlerSpec& spec, const ArmFitRange& 
   m.forearm.length = p[3];
 }
 
+// The world's gravity (m/s^2): a model file states it (a URDF does not).
+double readGravity(TableReader& root) {
+  const double g = root.number("gravity");
+  if (!(g > 0 && g <= kMaxGravity)) root.fail("gravity", "must be in (0, " + std::to_string(kMaxGravity) + "] m/s^2, got " + std::to_string(g));
+  return g;
+}
+
 RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
   namespace fs = std::filesystem;
   RobotModel m;
   m.source_file = path;
   m.name = root.string("name", "unnamed");
+  m.gravity = readGravity(root);
   auto spec = std::make_shared<UrdfCrawlerSpec>();
   const std::string urdfField = root.string("urdf", "");
   const fs::path urdfPath = fs::path(path).parent_path() / urdfField;
@@ -376,6 +385,7 @@ RobotModel loadRobotModel(const std::string& path) {
     TableReader root(L, -1, path);
     if (root.has("urdf")) return readUrdfOverlay(root, path);
     m.name = root.string("name", "unnamed");
+    m.gravity = readGravity(root);
     {
       TableReader t = root.sub("torso");
       auto& s = m.torso;

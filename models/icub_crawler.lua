@@ -12,6 +12,7 @@
 -- shoulder_flex = -shoulder_pitch, and knee = -iCub knee; the ranges below are converted.
 return {
   name = "icub_crawler",
+  gravity = 9.81,  -- [W] m/s^2, the Webots world's
 
   torso = {
     pelvis_mass = 5.0,   -- [W]

@@ -9,6 +9,7 @@
 -- [C] this file's own choice; [M] measured, the comment says how.
 return {
   name = "icub_v2_5",
+  gravity = 9.81,  -- [H] m/s^2, as the hand-made model (a URDF states no gravity)
   urdf = "icub/iCubGazeboV2_5/model.urdf",  -- relative to this file
 
   -- The 12 joints the crawl drives: URDF angle = offset_deg + sign * crawler angle. The

@@ -239,6 +239,15 @@ TEST_F(ModelLoaderFiles, MissingFieldIsNamed) {
   expectContains(msg, "missing");
 }
 
+TEST_F(ModelLoaderFiles, GravityIsRequiredAndChecked) {
+  const std::string missing = write("nogravity.lua", without("gravity"));
+  expectContains(loadError(missing), "gravity");
+  const std::string zero = write("zerogravity.lua", withValue("gravity", "0"));
+  const std::string msg = loadError(zero);
+  expectContains(msg, "gravity");
+  expectContains(msg, "must be in (0, 30");
+}
+
 TEST_F(ModelLoaderFiles, NegativeMassIsNamed) {
   const std::string path = write("negative.lua", withValue("upper_arm.mass", "-1"));
   const std::string msg = loadError(path);

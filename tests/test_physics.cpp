@@ -14,9 +14,10 @@
 namespace crawlsim {
 namespace {
 
-constexpr double kG = 9.81;  // the UniformGravity of CrawlerSystem.cpp
-
 RobotModel defaultModel() { return loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua"); }
+
+// The model's gravity (models/icub_crawler.lua: 9.81 m/s^2), which CrawlerSystem applies.
+const double kG = defaultModel().gravity;
 
 struct Com {
   Eigen::Vector3d p, v;
@@ -128,6 +129,22 @@ TEST(Physics, StaticSupportCarriesTheWeight) {
   // Hands and knees carry it (the crawl posture's design).
   for (ContactSite site : {ContactSite::LeftHand, ContactSite::RightHand, ContactSite::LeftKnee, ContactSite::RightKnee})
     EXPECT_TRUE(s.contact[index(site)].touching) << kContactSiteNames[index(site)];
+}
+
+// The gravity applied is the model's: the same robot in a model world of half the gravity
+// rests on the ground with half the weight.
+TEST(Physics, GravityIsTheModels) {
+  RobotModel model = defaultModel();
+  model.gravity = 0.5 * kG;
+  CrawlerSystem sys(model, PhysicsOptions{});
+  sys.initialize();
+  const int n = static_cast<int>(std::lround(2.0 / sys.getOptions().step));
+  for (int k = 0; k < n; ++k) sys.step();
+  RobotSensors s;
+  sys.readSensors(s);
+  double sum = 0;
+  for (const auto& c : s.contact) sum += c.normal_force;
+  EXPECT_NEAR(sum / (model.totalMass() * model.gravity), 1.0, 0.02);
 }
 
 // 3. Joint stops and servo saturation. Done in free fall (start 6 m up, 1 s of fall):

@@ -58,6 +58,7 @@ struct TorsoSpec {
 struct RobotModel {
   std::string name;
   std::string source_file;
+  double gravity = 0;  // m/s^2, along -z of the ground frame: the model file's world
   TorsoSpec torso;
   SegmentSpec upper_arm, forearm, thigh, shank;
   ContactSpec contact;

@@ -140,8 +140,6 @@ class GroundContactForce : public Force::Custom::Implementation {
   const CrawlerSystem::Impl* sys_;
 };
 
-constexpr double kGravity = 9.81;  // m/s^2, along -z
-
 }  // namespace
 
 const char* getIntegratorName(Integrator integrator) {
@@ -197,7 +195,7 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
 
 CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
     : model(m), options(opt), matter(system), forces(system) {
-  Force::UniformGravity(forces, matter, Vec3(0, 0, -kGravity));
+  Force::UniformGravity(forces, matter, Vec3(0, 0, -model.gravity));
   if (model.urdf) buildFromUrdf(*model.urdf);
   else buildHandMade();
 
@@ -297,7 +295,7 @@ void CrawlerSystem::Impl::buildFromUrdf(const UrdfCrawlerSpec& spec) {
 
 void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<SpatialVec>& body,
                                      ForceJacobians& jac) const {
-  addGravity(matter, s, Vec3(0, 0, -kGravity), body);
+  addGravity(matter, s, Vec3(0, 0, -model.gravity), body);
   const double kStop = options.stop_stiffness, dStop = options.stop_dissipation;
   for (int n = 0; n < kNumJoints; ++n) {
     const double q = getJointAngle(s, n);

@@ -72,7 +72,10 @@ std::vector<MobilizedBodyIndex> addUrdfBodies(SimbodyMatterSubsystem& matter, co
 
 UrdfMultibody::UrdfMultibody(const UrdfModel& model)
     : model_(model), matter_(system_), forces_(system_) {
-  Force::UniformGravity(forces_, matter_, Vec3(0, 0, -9.81));
+  // A URDF states no gravity; a crawler built from one takes its overlay's (RobotModel::
+  // gravity). This multibody alone (model-info, the URDF tests) uses the same 9.81 m/s^2.
+  constexpr double kStandaloneGravity = 9.81;
+  Force::UniformGravity(forces_, matter_, Vec3(0, 0, -kStandaloneGravity));
   bodyIndex_ = addUrdfBodies(matter_, model_, {});
   system_.realizeTopology();
 }
