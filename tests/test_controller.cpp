@@ -16,6 +16,7 @@
 
 #include "ModelLoader.h"
 #include "sim/Simulation.h"
+#include "support/PlainCrawl.h"
 
 namespace crawlsim {
 namespace {
@@ -42,15 +43,7 @@ constexpr std::array<int, 6> kArmJoints = {
 // scenarios/single_mark.lua's mark: 3 cm outside the left hand's fifth landing (the first
 // after 4.5 s) in a plain crawl, taken from that crawl.
 Mark singleMark() {
-  static const Touchdown land = [] {
-    ControllerParams params;
-    Simulation sim(defaultModel(), &params, PhysicsOptions{});
-    sim.initialize();
-    while (sim.getTime() < 6.0) sim.step();
-    for (const auto& td : sim.metrics().touchdowns())
-      if (td.limb == "left_arm" && td.t > 4.5) return td;
-    throw std::runtime_error("a plain crawl made no left touchdown between 4.5 and 6 s");
-  }();
+  static const Touchdown land = test::findPlainCrawlTouchdown(defaultModel(), "left_arm", 4.5);
   Mark m;
   m.id = "m1";
   m.x = land.x;

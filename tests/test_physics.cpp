@@ -100,16 +100,22 @@ TEST(Physics, StepAdvancesTimeByOneStep) {
   }
 }
 
+// The sensors after `seconds` of the crawl posture held by the servos (no CPG).
+RobotSensors calcRestingSensors(const RobotModel& model, double seconds) {
+  CrawlerSystem sys(model, PhysicsOptions{});
+  sys.initialize();
+  const int n = static_cast<int>(std::lround(seconds / sys.getOptions().step));
+  for (int k = 0; k < n; ++k) sys.step();
+  RobotSensors s;
+  sys.readSensors(s);
+  return s;
+}
+
 // 2. Static support: the crawl posture held by the servos, no CPG. At rest the ground
 // carries the whole weight, M g = 22.55 * 9.81 = 221.2 N.
 TEST(Physics, StaticSupportCarriesTheWeight) {
   const RobotModel model = defaultModel();
-  CrawlerSystem sys(model, PhysicsOptions{});
-  sys.initialize();
-  const int n = static_cast<int>(std::lround(2.0 / sys.getOptions().step));
-  for (int k = 0; k < n; ++k) sys.step();
-  RobotSensors s;
-  sys.readSensors(s);
+  const RobotSensors s = calcRestingSensors(model, 2.0);
   const double weight = model.totalMass() * kG;
   double sum = 0;
   for (int i = 0; i < kNumContactSites; ++i) {
@@ -136,12 +142,7 @@ TEST(Physics, StaticSupportCarriesTheWeight) {
 TEST(Physics, GravityIsTheModels) {
   RobotModel model = defaultModel();
   model.gravity = 0.5 * kG;
-  CrawlerSystem sys(model, PhysicsOptions{});
-  sys.initialize();
-  const int n = static_cast<int>(std::lround(2.0 / sys.getOptions().step));
-  for (int k = 0; k < n; ++k) sys.step();
-  RobotSensors s;
-  sys.readSensors(s);
+  const RobotSensors s = calcRestingSensors(model, 2.0);
   double sum = 0;
   for (const auto& c : s.contact) sum += c.normal_force;
   EXPECT_NEAR(sum / (model.totalMass() * model.gravity), 1.0, 0.02);

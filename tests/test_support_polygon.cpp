@@ -9,6 +9,7 @@
 #include "control/SupportPolygon.h"
 #include "ModelLoader.h"
 #include "sim/Simulation.h"
+#include "support/PlainCrawl.h"
 
 namespace crawlsim {
 namespace {
@@ -67,16 +68,8 @@ struct SafetyRun {
 };
 // The left hand's fifth landing (the first after 4.5 s) in a plain crawl.
 const Touchdown& fifthLeftLanding() {
-  static const Touchdown land = [] {
-    static const RobotModel model = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
-    ControllerParams params;
-    Simulation sim(model, &params, PhysicsOptions{});
-    sim.initialize();
-    while (sim.getTime() < 6.0) sim.step();
-    for (const auto& td : sim.metrics().touchdowns())
-      if (td.limb == "left_arm" && td.t > 4.5) return td;
-    throw std::runtime_error("a plain crawl made no left touchdown between 4.5 and 6 s");
-  }();
+  static const RobotModel model = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
+  static const Touchdown land = test::findPlainCrawlTouchdown(model, "left_arm", 4.5);
   return land;
 }
 SafetyRun runFarBehindReach(bool check) {
