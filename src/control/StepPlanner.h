@@ -6,7 +6,8 @@
 // ~0.285 m above mu = 0.3 (measured on the crawl), so a landing is moved forward by choosing a
 // later step and shortening the ones before, and it shrinks in proportion with mu
 // (0.195 m at 0.2). The change goes through the CPG's parameter (eqs. 1-4 smooth it) and
-// the scale returns to 1 once the reach has started. Idle (scale exactly 1) without marks.
+// the scale returns to 1 once no mark ahead needs a shorter stride (a mark the next landing
+// takes is left to the reach). Idle (scale exactly 1) without marks.
 #include <algorithm>
 #include <cmath>
 #include <utility>
