@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "ModelLoader.h"
@@ -20,8 +21,15 @@ inline const RobotModel& model() {
 
 inline double yawOf(const RobotSensors& s) { return std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0)); }
 
+constexpr double kLiftOff = 0.005;  // m above the ground
+
 struct Reach {
+  std::string mark;      // the mark's id
+  Hand hand = Hand::Left;
+  double t = 0;          // s, touchdown
   double max_slide = 0;  // m, from the touchdown point until the hand leaves the ground
+  int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
+  double min_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
 
 struct CourseRun {
@@ -31,8 +39,8 @@ struct CourseRun {
   bool fell = false;
 };
 
-inline CourseRun run(const std::vector<Mark>& marks, double seconds) {
-  ControllerParams params;
+inline CourseRun run(const std::vector<Mark>& marks, double seconds, const ControllerParams& given = {}) {
+  ControllerParams params = given;
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   for (const auto& m : marks) sim.controller().decision().addMark(m);
@@ -40,6 +48,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds) {
   std::array<bool, 2> tracking{};
   std::array<Eigen::Vector2d, 2> start{};
   std::array<int, 2> slot{};
+  std::array<bool, 2> in_stance{}, was_touching{};  // the hand's arm has entered stance since its touchdown
   const long n = std::lround(seconds / sim.getStepSize());
   for (long k = 0; k < n; ++k) {
     sim.step();
@@ -48,17 +57,30 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds) {
       if (e.kind != ReachEvent::Kind::Touchdown) continue;
       const int h = static_cast<int>(e.hand);
       tracking[h] = true;
+      in_stance[h] = false;
       start[h] = s.hand_position[h].head<2>();
       slot[h] = static_cast<int>(r.reaches.size());
-      r.reaches.push_back({});
+      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0, 0.0});
+      was_touching[h] = true;
     }
     for (int h = 0; h < 2; ++h) {
       if (!tracking[h]) continue;
-      if (!s.contact[h].touching) {
+      // Lift-off: the arm's swing begins, or the hand is clear of the ground (its load
+      // passes through ~0 mid-stance while the hand still rests, so contact alone would
+      // end the measure early).
+      const bool stance = Cpg::inStance(sim.controller().getCpgState()[index(armOf(static_cast<Hand>(h)))]);
+      const bool swingBegan = in_stance[h] && !stance;
+      in_stance[h] = in_stance[h] || stance;
+      if (swingBegan || (!s.contact[h].touching && s.hand_position[h].z() - model().contact.hand_radius > kLiftOff)) {
         tracking[h] = false;
         continue;
       }
       auto& reach = r.reaches[slot[h]];
+      if (!s.contact[h].touching) {
+        if (was_touching[h]) ++reach.contact_losses;
+        reach.min_gap_lost = std::max(reach.min_gap_lost, s.hand_position[h].z() - model().contact.hand_radius);
+      }
+      was_touching[h] = s.contact[h].touching;
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.yaw.push_back(yawOf(s));

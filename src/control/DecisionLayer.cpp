@@ -523,7 +523,13 @@ void DecisionLayer::update(const Context& given, double dt) {
         break;
       case TaskPhase::Contact:
       case TaskPhase::Holding: {
-        const bool onMark = contact.touching && err <= m.radius;
+        // On the mark: touching it, or resting on it within decision.rest_gap of the
+        // ground. The hand's load passes through ~0 mid-stance while the other diagonal
+        // carries the body, and a touch sensor on a resting hand would still read contact.
+        const bool resting =
+            contact.touching || s.hand_position[hi].z() - model_->contact.hand_radius < p_->decision.rest_gap;
+        const double errNow = contact.touching ? err : std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
+        const bool onMark = resting && errNow <= m.radius;
         task.contact_time = onMark ? task.contact_time + dt : 0.0;  // continuous contact
         task.max_on_time = std::max(task.max_on_time, task.contact_time);
         if (contact.touching && !onMark && task.max_on_time > 0) task.left_mark = true;

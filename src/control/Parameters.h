@@ -53,6 +53,12 @@ struct DecisionParams {
   // (crawl_only.lua, every stance after 3 s), so half of it is 0.35 s. 0.5 s left a hand
   // planted 0.49 s behind its natural landing unreached.
   double touch_time = 0.35;
+  // m: a hand this close above the ground still rests on its mark (the touch time goes
+  // on). Its load passes through ~0 mid-stance while the other diagonal carries the body:
+  // on 10 seeded courses 22 of 27 reaches broke contact, 10 of them without the hand
+  // rising 3 mm (tests/CourseRun.h). 3 mm is the contact's static sinking under a quarter
+  // of the weight: the hand is on the ground at the contact model's resolution.
+  double rest_gap = 0.003;
   double reach_distance = 0.12;      // m: max horizontal distance mark - natural landing
   // m: a held or planted hand is aimed this far below the surface (0.005 m: 12 of 50
   // marks within 3 cm of a natural landing had the hand within 1 cm of its touchdown point

@@ -31,6 +31,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       {"decision", "reach_window_start", "1", 0, 1, "swing progress before which no reach starts", CRAWLSIM_REF(decision.reach_window_start)},
       {"decision", "reach_window_end", "1", 0, 1, "swing progress after which no reach starts", CRAWLSIM_REF(decision.reach_window_end)},
       {"decision", "touch_time", "s", 0.01, 5, "continuous contact on the mark that counts as reached", CRAWLSIM_REF(decision.touch_time)},
+      {"decision", "rest_gap", "m", 0, 0.02, "a hand this close above the ground still rests on its mark (the touch time goes on)", CRAWLSIM_REF(decision.rest_gap)},
       {"decision", "reach_distance", "m", 0, 0.5, "max distance from the natural landing to a reachable mark", CRAWLSIM_REF(decision.reach_distance)},
       {"decision", "press_depth", "m", 0, 0.03, "IK aims the hand this far below the ground", CRAWLSIM_REF(decision.press_depth)},
       {"decision", "freeze_on_touchdown", "0/1", 0, 1, "1: at touchdown the discrete goal becomes its current output", CRAWLSIM_REF(decision.freeze_on_touchdown), true},
