@@ -6,7 +6,7 @@ namespace crawlsim {
 
 const std::vector<ApiName>& apiNames() {
   static const std::vector<ApiName> names = {
-      {"scenario", "scenario{ name=, duration=, seed=, model=, log_dt=, step= }", "the run's settings (at the top level)"},
+      {"scenario", "scenario{ name=, duration=, seed=, model=, log_dt=, step=, integrator= }", "the run's settings (at the top level)"},
       {"mark", "mark{ id=, x=, y=, radius=0.03, hand=, from=0 }", "a mark to put a hand on (m, ground frame), in the run from time from (s)"},
       {"remove_mark", "remove_mark(id) -> boolean", "makes a mark inactive"},
       {"natural_landing", "natural_landing(hand [, after=0]) -> x, y, t", "where a plain crawl of this scenario first puts that hand (\"left\"/\"right\") down after `after` s"},
@@ -16,7 +16,7 @@ const std::vector<ApiName>& apiNames() {
       {"cpg", "cpg.NAME [= value]", "the rhythmic primitive's live parameters (eqs. 1-4)"},
       {"gait", "gait.NAME [= value]", "how the oscillators drive the joints and lift the hands"},
       {"discrete", "discrete.NAME [= value]", "the discrete primitive's live parameters (eq. 5)"},
-      {"decision", "decision.NAME [= value]", "the decision layer's live parameters"},
+      {"decision", "decision.NAME [= value]", "the decision layer's live parameters (numbers; the on/off switches true or false)"},
       {"heading", "heading.NAME [= value]", "the heading hold: target, gain, steering limits"},
       {"planner", "planner.NAME [= value]", "the step planner that adapts the gait before a mark"},
       {"rules", "rules.NAME = fn | nil", "replace a decision rule: can_start_reach, choose_hand, is_reachable, release"},

@@ -27,28 +27,37 @@ const ParamSpec* lookupParam(lua_State* L, const char* group) {
   return spec;
 }
 
+// A parameter's value as Lua sees it: a boolean for an on/off switch, else a number.
+void pushParam(lua_State* L, const ParamSpec& spec, const ControllerParams& params) {
+  if (spec.isBoolean()) lua_pushboolean(L, getParamFlag(spec, params));
+  else lua_pushnumber(L, getParamAsNumber(spec, params));
+}
+
 int l_param_index(lua_State* L) {
   auto& a = api(L);
   const char* group = lua_tostring(L, lua_upvalueindex(2));
   const ParamSpec* spec = lookupParam(L, group);
-  lua_pushnumber(L, spec->ref(a.params()));
+  pushParam(L, *spec, a.params());
   return 1;
 }
 
+// A boolean takes true/false only, a number a number only: `decision.safety_check = 0` is
+// refused naming the parameter, as is `cpg.mu = true`.
 int l_param_newindex(lua_State* L) {
   auto& a = api(L);
   const char* group = lua_tostring(L, lua_upvalueindex(2));
   const ParamSpec* spec = lookupParam(L, group);
-  double v = 0;
-  if (spec->integral && lua_isboolean(L, 3)) {
-    v = lua_toboolean(L, 3) ? 1 : 0;
+  std::string err;
+  if (lua_type(L, 3) == LUA_TBOOLEAN) {
+    err = setParam(a.params(), *spec, static_cast<bool>(lua_toboolean(L, 3)));
   } else if (lua_type(L, 3) == LUA_TNUMBER) {
-    v = lua_tonumber(L, 3);
+    err = setParam(a.params(), *spec, static_cast<double>(lua_tonumber(L, 3)));
+  } else if (spec->isBoolean()) {
+    return luaL_error(L, "%s.%s is a boolean: set it to true or false, got %s", group, spec->name.c_str(), luaL_typename(L, 3));
   } else {
     return luaL_error(L, "%s.%s must be a number in [%f, %f] %s, got %s", group, spec->name.c_str(), spec->min, spec->max,
                       spec->unit.c_str(), luaL_typename(L, 3));
   }
-  std::string err = setParam(a.params(), *spec, v);
   if (!err.empty()) return luaL_error(L, "%s", err.c_str());
   return 0;
 }
@@ -64,7 +73,7 @@ int l_param_pairs_next(lua_State* L) {
   }
   if (i >= names.size()) return 0;
   lua_pushstring(L, names[i].c_str());
-  lua_pushnumber(L, findParam(group, names[i])->ref(api(L).params()));
+  pushParam(L, *findParam(group, names[i]), api(L).params());
   return 2;
 }
 

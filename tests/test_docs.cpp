@@ -37,10 +37,11 @@ std::string fmt(double v) {
 
 std::string generatedTable() {
   crawlsim::ControllerParams defaults;
-  std::string out = "| name | unit | range | default | meaning |\n|---|---|---|---|---|\n";
+  std::string out = "| name | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";
   for (const auto& p : crawlsim::paramRegistry()) {
-    out += "| `" + p.fullName() + "` | " + p.unit + " | [" + fmt(p.min) + ", " + fmt(p.max) + "]" +
-           (p.integral ? " (or false/true)" : "") + " | " + fmt(p.ref(defaults)) + " | " + p.description + " |\n";
+    const std::string range = p.isBoolean() ? "true, false" : "[" + fmt(p.min) + ", " + fmt(p.max) + "]";
+    out += "| `" + p.fullName() + "` | " + p.typeName() + " | " + (p.unit.empty() ? "" : p.unit + " ") + "| " + range + " | " +
+           crawlsim::formatParamValue(p, defaults) + " | " + p.description + " |\n";
   }
   return out;
 }

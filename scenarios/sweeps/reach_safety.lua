@@ -9,7 +9,7 @@ sweep{
   base = "../crawl_only.lua",
   duration = 12.0,
   axes = {
-    { name = "decision.safety_check", values = { 0, 1 } },
+    { name = "decision.safety_check", values = { false, true } },
     { name = "decision.reach_distance", values = { 0.3 } },
     { name = "hand", values = { "left", "right" } },
     { name = "dx", values = range(-0.15, 0.15, 0.05) },

@@ -74,8 +74,7 @@ int l_print(lua_State* L) {
 // Everything the REPL's Lua functions reach, through one upvalue.
 struct ReplSession {
   ScenarioSession* scenario = nullptr;
-  ScenarioApi* api = nullptr;
-  Simulation* sim = nullptr;
+  ScenarioApi* api = nullptr;  // the run through api->port(), the scripting layer's one door
   Runner* runner = nullptr;
   double step_limit = 3600;  // s per sim.step call
   bool paused = false;       // real-time pacing (terminal mode only)
@@ -88,7 +87,7 @@ ReplSession& session(lua_State* L) { return *static_cast<ReplSession*>(lua_touse
 // sim.step(seconds): advance the simulation, running at()/every() callbacks on the way.
 int l_step(lua_State* L) {
   auto& s = session(L);
-  const double seconds = luaL_optnumber(L, 1, s.sim->getStepSize());
+  const double seconds = luaL_optnumber(L, 1, s.api->port().getStepSize());
   if (!(seconds >= 0) || seconds > s.step_limit)
     return luaL_error(L, "sim.step(seconds): seconds must be in [0, %f], got %f", s.step_limit, seconds);
   try {
@@ -96,7 +95,7 @@ int l_step(lua_State* L) {
   } catch (const SimulationDiverged& e) {
     return luaL_error(L, "%s", e.what());
   }
-  lua_pushnumber(L, s.sim->getTime());
+  lua_pushnumber(L, s.api->port().getTime());
   return 1;
 }
 
@@ -133,11 +132,12 @@ int l_joint(lua_State* L) {
   const std::string name = luaL_checkstring(L, 1);
   for (int n = 0; n < kNumJoints; ++n) {
     if (kJointNames[n] != name) continue;
+    const ScenarioPort::JointReading j = s.api->port().readJoint(n);
     lua_createtable(L, 0, 4);
-    lua_pushnumber(L, s.sim->controller().getCommand().target[n]), lua_setfield(L, -2, "target");
-    lua_pushnumber(L, s.sim->getSensors().q[n]), lua_setfield(L, -2, "angle");
-    lua_pushnumber(L, s.sim->controller().calcRhythmicTarget(n)), lua_setfield(L, -2, "rhythmic");
-    lua_pushnumber(L, s.sim->controller().getDiscrete(n)), lua_setfield(L, -2, "discrete");
+    lua_pushnumber(L, j.target), lua_setfield(L, -2, "target");
+    lua_pushnumber(L, j.angle), lua_setfield(L, -2, "angle");
+    lua_pushnumber(L, j.rhythmic), lua_setfield(L, -2, "rhythmic");
+    lua_pushnumber(L, j.discrete), lua_setfield(L, -2, "discrete");
     return 1;
   }
   std::vector<std::string> names(kJointNames.begin(), kJointNames.end());
@@ -145,18 +145,26 @@ int l_joint(lua_State* L) {
   return luaL_error(L, "unknown joint '%s'%s", name.c_str(), hint.empty() ? "" : (" (did you mean '" + hint + "'?)").c_str());
 }
 
-// params(): every tunable with its value, range, unit and a one-line description.
+// params(): every tunable with its value, type, range, unit and a one-line description.
 int l_params(lua_State* L) {
   auto& s = session(L);
   std::string out;
   for (const auto& spec : paramRegistry()) {
-    char line[512];
-    std::snprintf(line, sizeof line, "%-30s = %-10.6g [%g, %g] %-8s %s\n", spec.fullName().c_str(),
-                  spec.ref(s.api->params()), spec.min, spec.max, spec.unit.c_str(), spec.description.c_str());
-    out += line;
+    const std::string value = formatParamValue(spec, s.api->params());
+    if (spec.isBoolean())
+      out += fmt::format("{:<30} = {:<10} boolean  {}\n", spec.fullName(), value, spec.description);
+    else
+      out += fmt::format("{:<30} = {:<10} number [{:g}, {:g}] {:<8} {}\n", spec.fullName(), value, spec.min, spec.max,
+                         spec.unit, spec.description);
   }
   lua_pushstring(L, out.c_str());
   return 1;
+}
+
+// One parameter's line of help(): its name, type and range ("cpg.mu  number [0.02, 0.8] rad").
+std::string describeParam(const ParamSpec& p) {
+  if (p.isBoolean()) return p.fullName() + "  boolean (true or false)";
+  return p.fullName() + "  number [" + fmt::format("{:g}, {:g}", p.min, p.max) + "] " + p.unit;
 }
 
 // help([name]): the names of bindings/ApiNames.cpp, or one name's call form and help.
@@ -174,7 +182,7 @@ int l_help(lua_State* L) {
     if (const ApiName* n = findApiName(name)) {
       out = std::string(n->signature) + "\n  " + std::string(n->help) + "\n";
     } else if (const ParamSpec* p = findParam(name.substr(0, name.find('.')), name.substr(name.find('.') + 1))) {
-      out = p->fullName() + " [" + fmt::format("{:g}, {:g}", p->min, p->max) + "] " + p->unit + "\n  " + p->description + "\n";
+      out = describeParam(*p) + "\n  " + p->description + "\n";
     } else {
       std::vector<std::string> all;
       for (const auto& n : apiNames()) all.emplace_back(n.name);
@@ -361,9 +369,10 @@ int runTerminal(LuaSandbox& lua, ReplSession& s) {
     }
     owed = std::min(owed + wall * s.speed, 0.1);  // never fall behind by more than 0.1 s
     try {
-      while (owed >= s.sim->getStepSize()) {
+      const double h = s.api->port().getStepSize();
+      while (owed >= h) {
         s.runner->step();
-        owed -= s.sim->getStepSize();
+        owed -= h;
       }
     } catch (const std::exception& e) {
       g_out.write(std::string(e.what()) + "\nsimulation paused; sim.reset() starts again\n");
@@ -389,9 +398,8 @@ int runRepl(const ReplRequest& req) {
     std::cerr << "crawlsim: " << error << "\n";
     return kExitBadInput;
   }
-  Simulation& sim = session.sim();
   LuaSandbox& lua = session.lua();
-  ReplSession s{&session, &session.api(), &sim, &session.runner(), 3600};
+  ReplSession s{&session, &session.api(), &session.runner(), 3600};
   lua_State* L = lua.get();
   installReplFunctions(L, &s);
   try {
@@ -407,7 +415,7 @@ int runRepl(const ReplRequest& req) {
     CrawlerViewOptions vo;
     vo.title = "crawlsim repl";
     vo.sampling = false;  // frames are paced by the wall clock below
-    view = std::make_unique<CrawlerView>(sim, vo);
+    view = std::make_unique<CrawlerView>(session.sim(), vo);
     s.view = view.get();
   }
   if (tty) return runTerminal(lua, s);

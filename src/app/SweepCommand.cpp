@@ -43,12 +43,21 @@ using nlohmann::ordered_json;
 namespace crawlsim {
 namespace {
 
-// One axis value: a number or a string (e.g. the hand).
+// One axis value: a number, a string (e.g. the hand) or a boolean (an on/off parameter).
 struct AxisValue {
-  bool is_number = true;
-  double number = 0;
+  enum class Kind { Number, Text, Boolean };
+  Kind kind = Kind::Number;
+  double number = 0;  // a boolean's too, as 0/1 (the live values a baseline is keyed by)
+  bool flag = false;
   std::string text;
-  ordered_json toJson() const { return is_number ? ordered_json(number) : ordered_json(text); }
+  bool isNumber() const { return kind == Kind::Number; }
+  ordered_json toJson() const {
+    return kind == Kind::Number ? ordered_json(number) : kind == Kind::Boolean ? ordered_json(flag) : ordered_json(text);
+  }
+  // As the sweep script wrote it, for messages.
+  std::string describe() const {
+    return kind == Kind::Number ? fmt::format("{:g}", number) : kind == Kind::Boolean ? (flag ? "true" : "false") : "\"" + text + "\"";
+  }
 };
 
 struct Axis {
@@ -150,10 +159,14 @@ SweepSpec readSweepSpec(LuaSandbox& lua, const std::string& file) {
           av.number = lua_tonumber(L, -1);
           if (!std::isfinite(av.number)) v.fail(std::to_string(k).c_str(), "must be finite");
         } else if (lua_type(L, -1) == LUA_TSTRING) {
-          av.is_number = false;
+          av.kind = AxisValue::Kind::Text;
           av.text = lua_tostring(L, -1);
+        } else if (lua_type(L, -1) == LUA_TBOOLEAN) {
+          av.kind = AxisValue::Kind::Boolean;
+          av.flag = lua_toboolean(L, -1);
+          av.number = av.flag ? 1 : 0;
         } else {
-          v.fail(std::to_string(k).c_str(), "must be a number or a string");
+          v.fail(std::to_string(k).c_str(), "must be a number, a string or a boolean");
         }
         lua_pop(L, 1);
         axis.values.push_back(av);
@@ -226,10 +239,11 @@ void validateAxes(const SweepSpec& s, const std::string& file) {
     }
     for (std::size_t k = 0; k < axis.values.size(); ++k) {
       const AxisValue& v = axis.values[k];
-      if (!v.is_number) throw LuaError(fmt::format("{}: value {} (\"{}\") must be a number", where, k + 1, v.text));
-      // The range only: relations between axes are checked on each point's combination.
-      const std::string why = checkParamValue(*spec, v.number);
-      if (!why.empty()) throw LuaError(fmt::format("{}: value {} ({:g}): {}", where, k + 1, v.number, why));
+      if (v.kind == AxisValue::Kind::Text)
+        throw LuaError(fmt::format("{}: value {} (\"{}\") must be a {}", where, k + 1, v.text, spec->typeName()));
+      // The kind and range only: relations between axes are checked on each point's combination.
+      const std::string why = v.kind == AxisValue::Kind::Boolean ? checkParamValue(*spec, v.flag) : checkParamValue(*spec, v.number);
+      if (!why.empty()) throw LuaError(fmt::format("{}: value {} ({}): {}", where, k + 1, v.describe(), why));
     }
   }
 }
@@ -283,6 +297,7 @@ SweepInputs calcInputs(const std::string& sweepFile, const SweepSpec& spec, cons
 }
 
 std::string canonicalValue(const ordered_json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   return v.is_string() ? "\"" + v.get<std::string>() + "\"" : fmt::format("{:.17g}", v.get<double>());
 }
 
@@ -292,7 +307,7 @@ std::string pointKey(const std::string& inputsKey, const std::vector<std::string
                      const ordered_json& rec) {
   std::string material = "crawlsim sweep point 1\n" + inputsKey + "\n" + std::to_string(index) + "\n";
   for (const auto& name : axisNames) {
-    if (!rec.contains(name) || !(rec[name].is_number() || rec[name].is_string())) return "";
+    if (!rec.contains(name) || !(rec[name].is_number() || rec[name].is_string() || rec[name].is_boolean())) return "";
     material += name + "=" + canonicalValue(rec[name]) + "\n";
   }
   return sha256Hex(material);
@@ -435,7 +450,9 @@ void openPoint(ScenarioSession& session, const std::string& sweepFile, const Swe
       if (!spec.axes[a].live()) continue;
       const auto dot = spec.axes[a].name.find('.');
       const std::string_view name(spec.axes[a].name);
-      findParam(name.substr(0, dot), name.substr(dot + 1))->ref(params) = values[a].number;
+      const ParamSpec* p = findParam(name.substr(0, dot), name.substr(dot + 1));
+      if (p->isBoolean()) p->flag(params) = values[a].flag;
+      else p->ref(params) = values[a].number;
     }
     const std::string broken = checkParamRelations(params);
     if (!broken.empty()) throw LuaError(broken);
@@ -445,7 +462,8 @@ void openPoint(ScenarioSession& session, const std::string& sweepFile, const Swe
     const int reads = lua_gettop(L);
     lua_newtable(L);
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-      if (values[a].is_number) lua_pushnumber(L, values[a].number);
+      if (values[a].kind == AxisValue::Kind::Number) lua_pushnumber(L, values[a].number);
+      else if (values[a].kind == AxisValue::Kind::Boolean) lua_pushboolean(L, values[a].flag);
       else lua_pushstring(L, values[a].text.c_str());
       lua_setfield(L, -2, spec.axes[a].name.c_str());
     }
@@ -502,8 +520,10 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   std::vector<std::string> why;
   const double tReach = m && m->reach_start_s ? *m->reach_start_s : NAN;
   // A reach that touched down but never reached its mark is taken to end this long after
-  // the touchdown: the default decision.touch_time (0.5 s) and 0.1 s more, about when a
-  // reached one would have ended.
+  // the touchdown: the paper's touch time (0.5 s) and 0.1 s more, about when a reached one
+  // would have ended with it. decision.touch_time's default is 0.35 s now, so for a default
+  // run this is 0.15 s after a reached one's end (left as it is: another value changes the
+  // stored sweeps' speed_after columns).
   constexpr double kUnreachedReachEnd = 0.6;  // s
   const double tEnd =
       m && m->reached_s ? *m->reached_s : (m && m->touchdown_s ? *m->touchdown_s + kUnreachedReachEnd : NAN);
@@ -779,12 +799,11 @@ std::string branchBlocker(const PointSetup& point, const PointSetup& prefix) {
   if (!prefix.not_inert.empty()) return "the base scenario's run calls Lua (" + prefix.not_inert + ")";
   if (!point.not_inert.empty()) return "its run calls Lua (" + point.not_inert + ")";
   if (!prefix.timed.empty()) return "the base scenario lays marks with from =";
-  static_assert(std::is_trivially_copyable_v<ControllerParams> && sizeof(ControllerParams) % sizeof(double) == 0,
-                "ControllerParams is compared as bytes (doubles only, no padding)");
-  if (std::memcmp(&point.params, &prefix.params, sizeof(ControllerParams)) != 0) return "its setup changed a parameter";
+  if (!sameParams(point.params, prefix.params)) return "its setup changed a parameter";
   const ScenarioConfig& a = point.config;
   const ScenarioConfig& b = prefix.config;
-  if (a.duration != b.duration || a.step != b.step || a.seed != b.seed || a.model != b.model || a.log_dt != b.log_dt)
+  if (a.duration != b.duration || a.step != b.step || a.integrator != b.integrator || a.seed != b.seed || a.model != b.model ||
+      a.log_dt != b.log_dt)
     return "its setup changed scenario{}";
   bool same = point.marks.size() == prefix.marks.size();
   for (std::size_t i = 0; same && i < prefix.marks.size(); ++i) {

@@ -124,7 +124,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   // the first reach the run is the plain crawl, so natural landings measured on a plain
   // crawl stay where a mark laid on them expects the hand. (Held from t = 0 whenever the
   // run had marks, a cpg.mu = 0.38 mark laid on that crawl's own landing was never reached.)
-  heading_.update(yaw, h, params_->heading.hold > 0.5 || reached_out_);
+  heading_.update(yaw, h, params_->heading.hold || reached_out_);
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {

@@ -48,7 +48,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     const DecisionLayer& d = *ctx.layer;
     // A planted hand is let go when its swing begins: releasing the goal in stance would
     // pull the arm back to the rhythmic path while the hand is on the ground (it slid).
-    if (d.p_->decision.hold_through_stance > 0.5 || d.p_->decision.anchor_stance > 0.5)
+    if (d.p_->decision.hold_through_stance || d.p_->decision.anchor_stance)
       return d.calcSwingProgress(ctx, h) >= 0;
     return task.contact_time >= d.p_->decision.touch_time;
   };
@@ -149,7 +149,7 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
   // consistent with it, so the hand meets the ground when it naturally would.
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
-  const double z = p_->decision.aim_at_ground > 0.5 ? model_->contact.hand_radius - p_->decision.press_depth : land.z();
+  const double z = p_->decision.aim_at_ground ? model_->contact.hand_radius - p_->decision.press_depth : land.z();
   const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), z);
   return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
 }
@@ -159,7 +159,7 @@ int DecisionLayer::progressBin(double progress) {
 }
 
 Eigen::Vector2d DecisionLayer::getLandingBias(const Context& ctx, Hand h) const {
-  if (p_->decision.landing_calibration < 0.5) return Eigen::Vector2d::Zero();
+  if (!p_->decision.landing_calibration) return Eigen::Vector2d::Zero();
   const double progress = calcSwingProgress(ctx, h);
   return landing_bias_[static_cast<int>(h)][progressBin(std::max(progress, 0.0))];
 }
@@ -347,7 +347,7 @@ void DecisionLayer::updateAnchorGoal(const Context& ctx, Hand h) {
                      s.q[jointIndex(limb, LimbJoint::Distal)]};
   Eigen::Matrix3d R = s.torso_rotation;
   Eigen::Vector3d p = s.torso_position;
-  if (p_->decision.anchor_nominal > 0.5) {
+  if (p_->decision.anchor_nominal) {
     // Solved in the torso frame the body would have going straight on: the measured
     // frame let the arm follow every yaw of the body (a planted hand gave no restoring
     // push and one reach turned the robot by ~25 deg).
@@ -466,7 +466,7 @@ void DecisionLayer::update(const Context& given, double dt) {
       }
       if (best < 0) continue;
       std::string detail;
-      if (p_->decision.safety_check > 0.5) {
+      if (p_->decision.safety_check) {
         const ReachSupport support = calcReachSupport(ctx, marks_[best], h);
         char text[96];
         std::snprintf(text, sizeof text, "support margin %.3f m", support.margin);
@@ -500,10 +500,10 @@ void DecisionLayer::update(const Context& given, double dt) {
           task.anchor_p0 = s.torso_position;
           task.anchor_yaw0 = std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0));
           task.anchor_t0 = ctx.t;
-          if (p_->decision.anchor_stance > 0.5 && p_->decision.hold_through_stance < 0.5) {
+          if (p_->decision.anchor_stance && !p_->decision.hold_through_stance) {
             updateAnchorGoal(ctx, h);
             task.next_update = ctx.t + p_->decision.update_dt;
-          } else if (p_->decision.freeze_on_touchdown > 0.5 && p_->decision.hold_through_stance < 0.5) {
+          } else if (p_->decision.freeze_on_touchdown && !p_->decision.hold_through_stance) {
             // The hand is down: keep the posture that put it there. The primitive's
             // unfinished correction would otherwise drag the planted hand.
             const auto& u = ctx.discrete_u[hi];
@@ -532,13 +532,13 @@ void DecisionLayer::update(const Context& given, double dt) {
           m.active = false;  // never reached twice
           m.reached_s = ctx.t;
           emit(ReachEvent::Kind::Reached, ctx.t, m, h, err);
-          if (p_->decision.hold_through_stance > 0.5) task.phase = TaskPhase::Holding;
+          if (p_->decision.hold_through_stance) task.phase = TaskPhase::Holding;
         }
         if (task.phase == TaskPhase::Holding && ctx.t >= task.next_update) {
           updateGoal(ctx, h, true);
           task.next_update = ctx.t + p_->decision.update_dt;
-        } else if (task.phase == TaskPhase::Contact && p_->decision.anchor_stance > 0.5 &&
-                   p_->decision.hold_through_stance < 0.5 && ctx.t >= task.next_update) {
+        } else if (task.phase == TaskPhase::Contact && p_->decision.anchor_stance &&
+                   !p_->decision.hold_through_stance && ctx.t >= task.next_update) {
           updateAnchorGoal(ctx, h);
           task.next_update = ctx.t + p_->decision.update_dt;
         }

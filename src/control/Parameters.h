@@ -58,16 +58,16 @@ struct DecisionParams {
   // marks within 3 cm of a natural landing had the hand within 1 cm of its touchdown point
   // until lift-off, median 1.35 cm; 0.01 m: 12 of 50, median 1.19 cm, all 50 reached)
   double press_depth = 0.01;
-  double aim_at_ground = 0;          // 1: IK aims at the mark on the ground, 0: at the natural landing height
-  double freeze_on_touchdown = 1;    // 1: at touchdown the discrete goal becomes its current output
-  // 1: from touchdown to the start of swing the arm's IK keeps the hand on its touchdown
+  bool aim_at_ground = false;        // on: IK aims at the mark on the ground; off: at the natural landing height
+  bool freeze_on_touchdown = true;   // on: at touchdown the discrete goal becomes its current output
+  // On: from touchdown to the start of swing the arm's IK keeps the hand on its touchdown
   // point from the measured torso pose (the frozen goal of freeze_on_touchdown let a right
   // hand 1.5 cm off its landing slide 7.6 cm as its load fell); the goal is released at
-  // swing. 0: freeze_on_touchdown, released after the touch time. Off by default: on, the
+  // swing. Off: freeze_on_touchdown, released after the touch time. Off by default: on, the
   // median slide of 50 reaches fell from 2.1 to 1.4 cm, but two_marks.lua lost its second
   // mark (touched 2.4 cm off, slid out after 0.2 s) and a stepping-stones course fell.
-  double anchor_stance = 0;
-  double anchor_nominal = 1;         // 1: that IK uses the torso going straight on from touchdown; 0: the measured torso
+  bool anchor_stance = false;
+  bool anchor_nominal = true;        // on: that IK uses the torso going straight on from touchdown; off: the measured torso
   double anchor_lead = 1;            // fraction of the primitive's lag (4/gamma x rate) the anchored goal leads by
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   // m: a target no posture inside the joint ranges meets exactly (a mark inward of the
@@ -76,24 +76,24 @@ struct DecisionParams {
   // the hand this near. Half the default mark radius: the hand still lands inside it.
   double ik_tolerance = 0.015;
   double update_dt = 0.005;          // s between IK goal updates
-  double hold_through_stance = 0;    // 1: keep the hand on the mark through stance (Fig. 9)
-  double landing_calibration = 1;    // 1: correct IK aims by the natural steps' landing error
+  bool hold_through_stance = false;  // on: keep the hand on the mark through stance (Fig. 9)
+  bool landing_calibration = true;   // on: correct IK aims by the natural steps' landing error
   double calibration_gain = 0.5;     // weight of the newest natural step in that correction
-  // Reach safety check (the paper's proposed ZMP control): 1 skips a reach when the centre
+  // Reach safety check (the paper's proposed ZMP control): on, it skips a reach when the centre
   // of mass, predicted to the moment the other hand comes down again, would lie less than
   // safety_margin inside the support polygon of the mark and the knees
   // (DecisionLayer::calcReachSupport). Negative: the trot balances dynamically, a natural
   // step has the COM ~1 cm outside that polygon then; in the falls sweep
   // (scenarios/sweeps/reach_safety.lua) reaches beyond -6 cm fell, none within was lost.
-  double safety_check = 1;
+  bool safety_check = true;
   double safety_margin = -0.06;      // m
 };
 
 // Heading hold (control/HeadingControl.h): a left/right asymmetry of the legs' stride.
 struct HeadingParams {
-  // 1: steer to `target` always; 0: only while the run has marks (a plain crawl's joint
+  // On: steer to `target` always; off: only while the run has marks (a plain crawl's joint
   // targets then stay the purely rhythmic ones, bit for bit).
-  double hold = 0;
+  bool hold = false;
   double target = 0;           // deg, relative to the heading at t = 0 (> 0: left)
   double gain = 1.0;           // steer per rad of heading error
   double max_steer = 0.3;      // bound on the stride asymmetry (fraction of the amplitude)
@@ -103,9 +103,9 @@ struct HeadingParams {
 
 // Gait adaptation before a mark (control/StepPlanner.h).
 struct PlannerParams {
-  // 1: shorten the strides before a mark so a natural landing meets it. Off by default:
+  // On: shorten the strides before a mark so a natural landing meets it. Off by default:
   // on single_mark.lua it took the mark one step later than the plain gait would have.
-  double enabled = 0;
+  bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
   double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)

@@ -68,7 +68,7 @@ class StepPlanner {
     // Re-planned at each arm's stance onset (a step-to-step decision, like footstep
     // planners): predictions made mid-stance a whole stride ahead scattered by +-5 cm and
     // a plan re-solved every step flipped between landings.
-    if (p_->enabled > 0.5) {
+    if (p_->enabled) {
       if (onsetNow) want_ = plan(ctx, d);
     } else {
       want_ = 1.0;

@@ -1,9 +1,9 @@
 #include "sim/ScenarioPort.h"
 
-#include <cstring>
 #include <stdexcept>
-#include <type_traits>
+#include <string>
 
+#include "params/ParamRegistry.h"
 #include "sim/Simulation.h"
 
 namespace crawlsim {
@@ -15,6 +15,8 @@ void ScenarioPort::attach(Simulation* sim) {
 }
 
 double ScenarioPort::getTime() const { return sim_ ? sim_->getTime() : 0.0; }
+
+double ScenarioPort::getStepSize() const { return running().getStepSize(); }
 
 const Simulation& ScenarioPort::running() const {
   if (!sim_) throw std::logic_error("ScenarioPort: no run attached");
@@ -63,6 +65,17 @@ const OscillatorState& ScenarioPort::getOscillator(Limb l) const {
 
 double ScenarioPort::calcPhase(Limb l) const { return running().controller().calcPhase(l); }
 
+ScenarioPort::JointReading ScenarioPort::readJoint(int joint) const {
+  if (joint < 0 || joint >= kNumJoints) throw std::out_of_range("ScenarioPort::readJoint: no joint " + std::to_string(joint));
+  const Simulation& sim = running();
+  JointReading r;
+  r.target = sim.controller().getCommand().target[static_cast<std::size_t>(joint)];
+  r.angle = sim.getSensors().q[static_cast<std::size_t>(joint)];
+  r.rhythmic = sim.controller().calcRhythmicTarget(joint);
+  r.discrete = sim.controller().getDiscrete(joint);
+  return r;
+}
+
 const GaitMetrics& ScenarioPort::getMetrics() const { return running().metrics(); }
 
 const DecisionRules& ScenarioPort::getRules() const { return running().controller().decision().getRules(); }
@@ -76,9 +89,8 @@ double ScenarioPort::calcSwingProgress(const DecisionLayer::Context& ctx, Hand h
 std::optional<Touchdown> ScenarioPort::findNaturalLanding(const std::string& limb, double after_s) {
   if (!plain_crawl_) throw std::logic_error("no plain crawl to take natural landings from");
   const double until = after_s + kNaturalLandingWindow;
-  // The parameters are plain doubles: equal bytes, the same crawl.
-  static_assert(std::is_trivially_copyable_v<ControllerParams> && sizeof(ControllerParams) % sizeof(double) == 0);
-  const bool same = std::memcmp(&plain_params_, &params_, sizeof(ControllerParams)) == 0;
+  // Every registered parameter equal: the same crawl.
+  const bool same = sameParams(plain_params_, params_);
   if (!same || until > plain_until_) {
     plain_touchdowns_ = plain_crawl_(params_, until);
     plain_params_ = params_, plain_until_ = until;

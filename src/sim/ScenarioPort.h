@@ -31,6 +31,7 @@ class ScenarioPort {
   void attach(Simulation* sim);
   bool isRunning() const { return sim_ != nullptr; }
   double getTime() const;  // simulated s; 0 before the run
+  double getStepSize() const;  // s, the physics step (while running only)
 
   // --- Marks: the run's (the decision layer's) once running, else the pending ones. ---
   const std::vector<Mark>& getMarks() const;
@@ -45,6 +46,12 @@ class ScenarioPort {
   const OscillatorState& getOscillator(Limb l) const;
   bool isInStance(Limb l) const { return Cpg::inStance(getOscillator(l)); }
   double calcPhase(Limb l) const;
+  // One actuated joint (0 .. kNumJoints - 1, model/Limb.h's kJointNames): the servo's
+  // commanded angle, the measured angle, and the command's rhythmic and discrete parts (rad).
+  struct JointReading {
+    double target = 0, angle = 0, rhythmic = 0, discrete = 0;
+  };
+  JointReading readJoint(int joint) const;
 
   // --- Metrics (while running only). ---
   const GaitMetrics& getMetrics() const;

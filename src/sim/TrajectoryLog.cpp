@@ -100,7 +100,7 @@ void TrajectoryLog::append(const Simulation& sim) {
     for (double v : {p.x(), p.y(), p.z()}) appendFixed(buffer_, v, 6);
   // The registry's accessor is written for writes; here it is only read.
   auto& params = const_cast<ControllerParams&>(ctl.params());
-  for (const auto& spec : paramRegistry()) appendNumber(buffer_, spec.ref(params), std::chars_format::general, 6);
+  for (const auto& spec : paramRegistry()) appendNumber(buffer_, getParamAsNumber(spec, params), std::chars_format::general, 6);
   buffer_ += '\n';
   if (buffer_.size() > kFlushBytes) flush();
 }
