@@ -4,6 +4,7 @@
 #include <lua.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "BindingSupport.h"
 #include "ModelLoader.h"
@@ -14,7 +15,7 @@
 namespace crawlsim {
 namespace {
 
-// scenario{ name=, duration=, seed=, model=, log_dt=, step= }
+// scenario{ name=, duration=, seed=, model=, log_dt=, step=, integrator= }
 int l_scenario(lua_State* L) {
   auto& a = api(L);
   if (a.port().isRunning())
@@ -29,6 +30,7 @@ int l_scenario(lua_State* L) {
     c.model = t.string("model", c.model);
     c.log_dt = t.number("log_dt", c.log_dt);
     c.step = t.number("step", c.step);
+    c.integrator = t.string("integrator", c.integrator);
     t.string("description", "");
     t.rejectUnknown();
     // The numeric options' ranges: params/ScenarioOptions.h.
@@ -42,6 +44,12 @@ int l_scenario(lua_State* L) {
     if (!a.seedOverride()) sandboxOf(L).seedRandom(c.seed);
     check("log_dt", c.log_dt);
     check("step", c.step);
+    const OptionSpec& integrator = scenarioOption("integrator");
+    if (const std::string why = checkOptionChoice(integrator, c.integrator); !why.empty()) {
+      const std::string hint = nearestName(c.integrator, integrator.choices);
+      t.fail("integrator", why + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+    if (const std::string why = checkScenarioRelations(c); !why.empty()) t.fail("log_dt", why);
     if (c.name.empty()) t.fail("name", "must not be empty");
     if (const std::string why = checkModelName(c.model, c.file); !why.empty()) t.fail("model", why);
   } catch (const LuaError& e) {
@@ -51,6 +59,16 @@ int l_scenario(lua_State* L) {
 }
 
 }  // namespace
+
+std::string checkScenarioRelations(const ScenarioConfig& c) {
+  return checkOptionRelations([&c](const std::string& name) {
+    if (name == "duration") return c.duration;
+    if (name == "seed") return static_cast<double>(c.seed);
+    if (name == "log_dt") return c.log_dt;
+    if (name == "step") return c.step;
+    throw std::logic_error("scenario option '" + name + "' is no number of ScenarioConfig");
+  });
+}
 
 void installScenarioSetup(lua_State* L, ScenarioApi& api) { setApiGlobal(L, api, "scenario", l_scenario); }
 

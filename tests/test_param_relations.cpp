@@ -155,8 +155,8 @@ TEST(ScenarioOptions, DefaultsAreScenarioConfigsAndTheDocsTableSaysTheSame) {
   for (const auto& o : crawlsim::scenarioOptions()) {
     // | `duration` | number | s | (0, 3600] | 20 | ...
     std::ostringstream row;
-    row << "| `" << o.name << "` | " << (o.integral ? "integer" : "number") << " | " << o.unit << (o.unit.empty() ? "" : " ")
-        << "| " << o.rangeText(false) << " | " << o.default_value << " |";
+    row << "| `" << o.name << "` | " << o.typeName() << " | " << o.unit << (o.unit.empty() ? "" : " ")
+        << "| " << o.rangeText(false) << " | " << o.defaultText() << " |";
     EXPECT_NE(doc.find(row.str()), std::string::npos) << row.str() << " is not in docs/scenarios.md";
   }
 }

@@ -172,6 +172,7 @@ int runScenario(const RunRequest& req) {
   RunSummaryInfo info;
   info.scenario = cfg.name;
   info.seed = cfg.seed;
+  info.integrator = cfg.integrator;
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   info.error = outcome.error;
   // A Ctrl-C inside a callback surfaces as the script's "interrupted" error: still 130.
@@ -195,7 +196,7 @@ int runScenario(const RunRequest& req) {
       if (!e.passed) std::cerr << "  FAILED " << e.text << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
   }
   int reached = 0, total = 0;
-  for (const auto& m : sim.controller().decision().marks()) total++, reached += m.reached ? 1 : 0;
+  for (const auto& m : api.port().getMarks()) total++, reached += m.reached ? 1 : 0;
   const auto& met = sim.metrics();
   std::cout << fmt::format("{}: {:.2f} s simulated in {:.2f} s (RTF {:.1f}), distance {:.3f} m, fell {}, marks {}/{} reached -> {}",
                            cfg.name, sim.getTime(), info.wall_time_s, info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0,

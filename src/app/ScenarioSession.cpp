@@ -1,6 +1,7 @@
 #include "app/ScenarioSession.h"
 
 #include <filesystem>
+#include <stdexcept>
 #include <fmt/format.h>
 
 #include "ModelLoader.h"
@@ -17,15 +18,22 @@ ScenarioSession::ScenarioSession(const std::string& file, std::uint64_t seed)
   // step; the command line's --step and --integrator apply from open() on).
   api_.port().setPlainCrawl([this](const ControllerParams& p, double until) {
     const RobotModel model = loadRobotModel(resolveModelPath(config().model, file_.empty() ? "scenarios/repl.lua" : file_));
-    PhysicsOptions physics;
-    physics.step = config().step;
-    if (integrator_) physics.integrator = *integrator_;
+    const PhysicsOptions physics = physicsOptions();
     ControllerParams params = p;
     Simulation plain(model, &params, physics);
     plain.initialize();
     while (plain.getTime() < until - 0.5 * physics.step) plain.step();
     return plain.metrics().touchdowns();
   });
+}
+
+PhysicsOptions ScenarioSession::physicsOptions() {
+  PhysicsOptions physics;
+  physics.step = config().step;
+  // scenario{} checked the name against the same list (params/ScenarioOptions.cpp).
+  if (!parseIntegrator(config().integrator, physics.integrator))
+    throw std::logic_error("scenario integrator '" + config().integrator + "' unknown to the physics");
+  return physics;
 }
 
 void ScenarioSession::load() {
@@ -37,9 +45,7 @@ void ScenarioSession::load() {
 void ScenarioSession::start() {
   // Without a scenario file, model names resolve as if from scenarios/.
   model_ = loadRobotModel(resolveModelPath(config().model, file_.empty() ? "scenarios/repl.lua" : file_));
-  PhysicsOptions physics;
-  physics.step = config().step;
-  if (integrator_) physics.integrator = *integrator_;
+  const PhysicsOptions physics = physicsOptions();
   sim_ = std::make_unique<Simulation>(model_, &params_, physics);
   try {
     sim_->initialize();
@@ -61,9 +67,12 @@ int ScenarioSession::open(const OpenOptions& o, std::string& error) {
     if (file_.empty()) config().name = o.name_without_file;
     if (o.duration) config().duration = *o.duration;
     if (o.step) config().step = *o.step;
-    integrator_ = o.integrator;
+    if (o.integrator) config().integrator = getIntegratorName(*o.integrator);
     if (o.seed) config().seed = *o.seed;
     if (o.before_start) o.before_start(*this);
+    // The relations between the options as overridden (--step against the script's log_dt).
+    if (const std::string why = checkScenarioRelations(config()); !why.empty())
+      throw LuaError((file_.empty() ? std::string("scenario") : file_) + ": " + why);
   } catch (const LuaError& e) {
     error = e.what();
     return kExitBadInput;

@@ -22,7 +22,7 @@ namespace crawlsim {
 
 struct OpenOptions {
   std::optional<double> duration, step;
-  // The physics' integrator (crawlsim_bench --integrator); unset: PhysicsOptions' default.
+  // The physics' integrator (crawlsim_bench --integrator); unset: scenario{ integrator = }.
   std::optional<Integrator> integrator;
   std::optional<std::uint64_t> seed;      // --seed: wins over scenario{seed=}
   std::string name_without_file = "repl";  // the name when no scenario file is given
@@ -83,6 +83,7 @@ class ScenarioSession {
   RunOutcome runGuarded(bool start);
   void load();   // throws LuaError
   void start();  // throws ModelError
+  PhysicsOptions physicsOptions();  // scenario{}'s step and integrator, as overridden
 
   std::string file_;
   ControllerParams params_;
@@ -92,7 +93,6 @@ class ScenarioSession {
   std::unique_ptr<Simulation> sim_;
   std::unique_ptr<Runner> runner_;
   std::optional<SessionSnapshot> start_;
-  std::optional<Integrator> integrator_;
 };
 
 }  // namespace crawlsim

@@ -19,6 +19,8 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
                 {"source", sim.model().source_file},
                 {"mass_kg", sim.model().totalMass()},
                 {"dof", sim.physicsDof()}};
+  // How the physics stepped (scenario{ step =, integrator = }).
+  j["physics"] = {{"integrator", info.integrator}, {"step_s", sim.getStepSize()}};
   j["sim_time_s"] = sim.getTime();
   j["wall_time_s"] = info.wall_time_s;
   j["real_time_factor"] = info.wall_time_s > 0 ? sim.getTime() / info.wall_time_s : 0.0;

@@ -18,6 +18,7 @@ struct Expectation {
 struct RunSummaryInfo {
   std::string scenario;
   unsigned long long seed = 0;
+  std::string integrator;  // scenario{ integrator = }: the physics' scheme
   double wall_time_s = 0;
   std::optional<std::string> error;    // set when the run ended in exit 2 or 3
   int exit_code = 0;
