@@ -48,6 +48,13 @@ Rotation frameFromAxes(const Vec3& x, const Vec3& y) {
   return Rotation(UnitVec3(x), XAxis, y, YAxis);
 }
 
+// No friction spring stretched (SimTK::Vec3's default constructor leaves it undefined).
+CrawlerSystem::Impl::Stretch zeroStretch() {
+  CrawlerSystem::Impl::Stretch z;
+  z.fill(Vec3(0));
+  return z;
+}
+
 // --- Each actuated joint: its torque-limited PD servo toward the commanded angle and
 // rate, plus its compliant limit stop. ---
 struct JointTorque {
@@ -79,14 +86,20 @@ JointTorque calcJointTorque(const JointSpec& spec, double target, double target_
 // Force::MobilityLinearStop elements the stops cost a cache lookup each per step.
 class JointForce : public Force::Custom::Implementation {
  public:
-  explicit JointForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
+  explicit JointForce(CrawlerSystem::Impl* sys) : sys_(sys) {}
+  // The held servo command, a discrete variable starting at the posture.
+  void realizeTopology(State& s) const override {
+    sys_->command_var =
+        sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<JointCommand>(sys_->initial_command));
+  }
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
     const double kStop = sys_->options.stop_stiffness, dStop = sys_->options.stop_dissipation;
+    const JointCommand& command = sys_->getCommand(s);
     for (int n = 0; n < kNumJoints; ++n) {
       const double q = sys_->getJointAngle(s, n);
       const double u = sys_->getJointRate(s, n);
-      const JointTorque t = calcJointTorque(sys_->model.joints[n], sys_->command.target[n],
-                                            sys_->command.target_rate[n], q, u, kStop, dStop);
+      const JointTorque t = calcJointTorque(sys_->model.joints[n], command.target[n], command.target_rate[n], q, u,
+                                            kStop, dStop);
       sys_->applyJointTorque(s, n, t.tau, mobility);
     }
   }
@@ -94,6 +107,7 @@ class JointForce : public Force::Custom::Implementation {
   // stop springs; damping excluded.
   Real calcPotentialEnergy(const State& s) const override {
     const double kStop = sys_->options.stop_stiffness;
+    const JointCommand& command = sys_->getCommand(s);
     Real pe = 0;
     for (int n = 0; n < kNumJoints; ++n) {
       const auto& spec = sys_->model.joints[n];
@@ -101,7 +115,7 @@ class JointForce : public Force::Custom::Implementation {
       const double x = q > spec.max ? q - spec.max : q < spec.min ? q - spec.min : 0.0;
       pe += 0.5 * kStop * x * x;
       if (spec.kp <= 0) continue;
-      const double e = std::abs(sys_->command.target[n] - q);
+      const double e = std::abs(command.target[n] - q);
       const double eSat = spec.torque_limit / spec.kp;
       pe += e <= eSat ? 0.5 * spec.kp * e * e : spec.torque_limit * e - 0.5 * spec.torque_limit * eSat;
     }
@@ -109,17 +123,23 @@ class JointForce : public Force::Custom::Implementation {
   }
 
  private:
-  const CrawlerSystem::Impl* sys_;
+  CrawlerSystem::Impl* sys_;  // non-const for realizeTopology() to record the variable's index
 };
 
 // --- Ground contact of every sphere. ---
 class GroundContactForce : public Force::Custom::Implementation {
  public:
-  explicit GroundContactForce(const CrawlerSystem::Impl* sys) : sys_(sys) {}
+  explicit GroundContactForce(CrawlerSystem::Impl* sys) : sys_(sys) {}
+  // The friction springs' stretch, a discrete variable starting at zero.
+  void realizeTopology(State& s) const override {
+    sys_->stretch_var =
+        sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<CrawlerSystem::Impl::Stretch>(zeroStretch()));
+  }
   void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&, Vector&) const override {
+    const CrawlerSystem::Impl::Stretch& stretch = sys_->getStretch(s);
     for (const auto& site : sys_->sites) {
       const int i = static_cast<int>(&site - sys_->sites.data());
-      SphereContact c = evalSphereContact(sys_->matter, s, site, sys_->model.contact, sys_->stretch[i]);
+      SphereContact c = evalSphereContact(sys_->matter, s, site, sys_->model.contact, stretch[i]);
       if (!c.touching) continue;
       const MobilizedBody& mb = sys_->matter.getMobilizedBody(site.body);
       const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
@@ -137,7 +157,7 @@ class GroundContactForce : public Force::Custom::Implementation {
   }
 
  private:
-  const CrawlerSystem::Impl* sys_;
+  CrawlerSystem::Impl* sys_;  // non-const for realizeTopology() to record the variable's index
 };
 
 }  // namespace
@@ -202,11 +222,10 @@ CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
   Force::Custom(forces, new JointForce(this));
   Force::Custom(forces, new GroundContactForce(this));
   for (int n = 0; n < kNumJoints; ++n) {
-    command.target[n] = model.joints[n].posture;
-    command.target_rate[n] = 0;
+    initial_command.target[n] = model.joints[n].posture;
+    initial_command.target_rate[n] = 0;
   }
-  initial_command = command;
-  system.realizeTopology();
+  system.realizeTopology();  // allocates the held command (at initial_command) and the stretch
   state = system.getDefaultState();
 }
 
@@ -297,6 +316,7 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
                                      ForceJacobians& jac) const {
   addGravity(matter, s, Vec3(0, 0, -model.gravity), body);
   const double kStop = options.stop_stiffness, dStop = options.stop_dissipation;
+  const JointCommand& command = getCommand(s);
   for (int n = 0; n < kNumJoints; ++n) {
     const double q = getJointAngle(s, n);
     const double u = getJointRate(s, n);
@@ -306,6 +326,7 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
     jac.addMobility(jointBody(n).getFirstUIndex(s) + jointCoordinate(n), t.damping, std::max(0.0, t.stiffness));
   }
   const ContactSpec& spec = model.contact;
+  const Stretch& stretch = getStretch(s);
   std::vector<double> row;
   for (int i = 0; i < kNumContactSites; ++i) {
     const SphereSite& site = sites[i];
@@ -332,11 +353,30 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
   }
 }
 
+const JointCommand& CrawlerSystem::Impl::getCommand(const State& s) const {
+  return Value<JointCommand>::downcast(forces.getDiscreteVariable(s, command_var)).get();
+}
+
+void CrawlerSystem::Impl::setCommand(State& s, const JointCommand& c) const {
+  Value<JointCommand>::updDowncast(forces.updDiscreteVariable(s, command_var)).upd() = c;
+}
+
+const CrawlerSystem::Impl::Stretch& CrawlerSystem::Impl::getStretch(const State& s) const {
+  return Value<Stretch>::downcast(forces.getDiscreteVariable(s, stretch_var)).get();
+}
+
+void CrawlerSystem::Impl::setStretch(State& s, const Stretch& st) const {
+  Value<Stretch>::updDowncast(forces.updDiscreteVariable(s, stretch_var)).upd() = st;
+}
+
+// The stretch after a step: it grows by h times the slip velocity at the step's end,
+// capped at the Coulomb force; written into the state the next step starts from.
 void CrawlerSystem::Impl::updateFrictionState(double h) {
   const ContactSpec& spec = model.contact;
   if (spec.tangential_stiffness <= 0) return;
   const State& s = getState();
   system.realize(s, Stage::Velocity);
+  Stretch stretch = getStretch(s);
   for (int i = 0; i < kNumContactSites; ++i) {
     SphereContact c = evalSphereContact(matter, s, sites[i], spec, stretch[i]);
     if (!c.touching) {
@@ -349,6 +389,7 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
     const double len = stretch[i].norm();
     if (len > cap) stretch[i] *= cap / len;
   }
+  setStretch(updState(), stretch);
 }
 
 const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const { return matter.getMobilizedBody(slots[n].body); }
@@ -420,10 +461,10 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
     minZ = std::min(minZ, I.matter.getMobilizedBody(site.body).findStationLocationInGround(s, site.station)[2] - site.radius);
   I.setTorsoTransform(s, Transform(Rotation(-pitch, YAxis), Vec3(0, 0, I.options.start_clearance - minZ)));
   s.setTime(0);
-  // Before the integrator realizes its first state: the forces of the first step are those
-  // of this command (set after, the first step would still use the cached ones).
-  I.command = first_command;
-  I.stretch.fill(Vec3(0));
+  // Before the integrator realizes its first state: Simbody's integrator takes the first
+  // step's accelerations now, with this command (see setCommand()).
+  I.setCommand(s, first_command);
+  I.setStretch(s, zeroStretch());  // the default state's, said again
   I.steps = 0;
   if (I.options.integrator == Integrator::SemiExplicitEuler) {
     I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);
@@ -442,7 +483,16 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
   I.system.realize(I.state, Stage::Velocity);
 }
 
-void CrawlerSystem::setCommand(const JointCommand& command) { impl_->command = command; }
+void CrawlerSystem::setCommand(const JointCommand& command) {
+  Impl& I = *impl_;
+  // Simbody's integrator computed the first step's accelerations in initialize() (from
+  // first_command) and takes them as they are: a command set before the first step never
+  // acts there, so it is not held (every trajectory so far was made this way; a snapshot
+  // at step 0 and a fresh start hold the same command). From the first step on, each
+  // step's forces are evaluated at its start, with the command held then.
+  if (I.integrator && I.steps == 0) return;
+  I.setCommand(I.updState(), command);
+}
 
 void CrawlerSystem::step() {
   Impl& I = *impl_;
@@ -464,34 +514,29 @@ double CrawlerSystem::getTime() const { return impl_->getState().getTime(); }
 long CrawlerSystem::getStepCount() const { return impl_->steps; }
 
 PhysicsSnapshot CrawlerSystem::saveState() const {
-  const Impl& I = *impl_;
   auto d = std::make_shared<PhysicsSnapshot::Data>();
-  d->state = I.getState();
-  d->command = I.command;
-  d->stretch = I.stretch;
-  d->steps = I.steps;
+  d->state = impl_->getState();
   return PhysicsSnapshot(std::move(d));
 }
 
 void CrawlerSystem::restoreState(const PhysicsSnapshot& snapshot) {
   if (snapshot.empty()) throw std::invalid_argument("CrawlerSystem::restoreState: empty snapshot");
   Impl& I = *impl_;
-  const PhysicsSnapshot::Data& d = snapshot.getData();
-  I.stretch = d.stretch;
-  I.steps = d.steps;
+  const State& saved = snapshot.getData().state;
+  // The step count is the time over the step (time = steps x step, set so at every step).
+  I.steps = std::lround(saved.getTime() / I.options.step);
   if (I.implicit) {  // forces are evaluated at the start of each step: nothing cached
-    I.command = d.command;
-    I.state = d.state;
+    I.state = saved;
     I.system.realize(I.state, Stage::Velocity);
     return;
   }
-  // The integrator computes the first step's accelerations when it is initialized, with
-  // the command held then. A fresh start holds the posture at that moment (the
-  // controller's first command comes after); a restore to step 0 does the same, so a
-  // reset replays a fresh run bit for bit. Later, each step evaluates its forces anew.
-  I.command = d.steps == 0 ? I.initial_command : d.command;
-  I.integrator->initialize(d.state);
-  I.command = d.command;
+  if (!I.integrator) throw std::logic_error("CrawlerSystem::restoreState before initialize()");
+  // Simbody's integrator takes each step's start (q, u, the discrete variables and from
+  // them the accelerations) from its advanced state, so the restored State becomes that as
+  // it is. Integrator::initialize() would first project it (normalise the torso's
+  // quaternion: up to 7e-5 in q after 0.8 s of a swinging crawl) and the run would not go
+  // on bit for bit as it was.
+  I.integrator->updAdvancedState() = saved;
 }
 
 void CrawlerSystem::readSensors(RobotSensors& out) const {
@@ -510,8 +555,9 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
     out.q[n] = I.getJointAngle(s, n);
     out.qdot[n] = I.getJointRate(s, n);
   }
+  const Impl::Stretch& stretch = I.getStretch(s);
   for (int i = 0; i < kNumContactSites; ++i) {
-    SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact, I.stretch[i]);
+    SphereContact c = evalSphereContact(I.matter, s, I.sites[i], I.model.contact, stretch[i]);
     auto& r = out.contact[i];
     r.touching = c.touching;
     r.depth = c.depth;

@@ -10,8 +10,10 @@
 
 namespace crawlsim {
 
-// How a step is taken. The default stays Simbody's integrator until the scenarios are
-// re-derived at a larger step (bench/RESULTS.md measures each).
+// How a step is taken: scenario{ integrator = } by these names. The default stays Simbody's
+// integrator until the scenarios are re-derived at a larger step (bench/RESULTS.md measures
+// each); a scenario's default is params/ScenarioOptions.cpp's table, which a test keeps equal
+// to PhysicsOptions{}.
 enum class Integrator {
   // Simbody's SemiExplicitEulerIntegrator driven by stepTo(): explicit forces, so every
   // damper needs c h / m < 2 (2 ms with the model's contact and servo damping).
@@ -38,9 +40,10 @@ struct PhysicsOptions {
   double start_clearance = 0.002; // m between the lowest contact sphere and the ground at t=0
 };
 
-// Everything the physics carries from one step to the next: the Simbody State, the held
-// servo command, the friction springs' stretch and the step count. Opaque (Simbody stays
-// behind the pimpl) and immutable, so copies are cheap.
+// Everything the physics carries from one step to the next: the Simbody State, which holds
+// the held servo command and the friction springs' stretch as discrete variables (the step
+// count is its time over the step). Opaque (Simbody stays behind the pimpl) and immutable,
+// so copies are cheap.
 class PhysicsSnapshot {
  public:
   struct Data;
@@ -66,7 +69,10 @@ class CrawlerSystem {
   void initialize();
   void initialize(const JointCommand& first_command);
 
-  // The servo set points used from now on (held over the next steps).
+  // The servo set points used from now on (held over the next steps; kept in the State).
+  // With Simbody's integrator (SemiExplicitEuler) a command set before the first step does
+  // not act on it: the integrator took the first step's accelerations in initialize(), with
+  // first_command.
   void setCommand(const JointCommand& command);
 
   // One integrator step of options().step. Throws std::runtime_error if Simbody fails.

@@ -60,10 +60,19 @@ struct CrawlerSystem::Impl {
   bool torso_is_body_frame = true;
   SimTK::Transform X_BT;
   std::array<SphereSite, kNumContactSites> sites;
-  JointCommand command;  // read by the servo force during each step
-  // Stick-slip friction state: updated between steps (held during a step), like a
-  // discrete variable. Zero when the sphere is off the ground.
-  std::array<SimTK::Vec3, kNumContactSites> stretch{};
+  // What the physics carries from step to step besides q and u lives in the State, as two
+  // discrete variables of the force subsystem (each invalidates Stage::Dynamics, whose forces
+  // read it), so a copy of the State is the whole physical state of a run:
+  // - the held servo command: set between steps (sample and hold), read by the servo force;
+  // - the friction springs' stretch: updated at each step's end from the step's slip, held
+  //   during the step; zero while a sphere is off the ground.
+  // Allocated by the two force elements' realizeTopology().
+  using Stretch = std::array<SimTK::Vec3, kNumContactSites>;
+  SimTK::DiscreteVariableIndex command_var, stretch_var;
+  const JointCommand& getCommand(const SimTK::State& s) const;
+  void setCommand(SimTK::State& s, const JointCommand& c) const;
+  const Stretch& getStretch(const SimTK::State& s) const;
+  void setStretch(SimTK::State& s, const Stretch& st) const;
   void updateFrictionState(double h);
   JointCommand initial_command;
   SimTK::State state;
@@ -73,6 +82,9 @@ struct CrawlerSystem::Impl {
   std::unique_ptr<SimTK::SemiExplicitEulerIntegrator> integrator;
   std::unique_ptr<LinearlyImplicitEuler> implicit;
   const SimTK::State& getState() const { return integrator ? integrator->getState() : state; }
+  // The state the next step starts from, to change between steps (Simbody's integrator
+  // takes each step's accelerations from it at the step's start).
+  SimTK::State& updState() { return integrator ? integrator->updAdvancedState() : state; }
   // The applied forces (gravity, joints, contact) and their derivatives, for `implicit`.
   void calcForces(const SimTK::State& s, SimTK::Vector& mobility, SimTK::Vector_<SimTK::SpatialVec>& body,
                   ForceJacobians& jac) const;
@@ -90,11 +102,10 @@ struct CrawlerSystem::Impl {
   void setTorsoTransform(SimTK::State& s, const SimTK::Transform& X_GT) const;
 };
 
+// A snapshot is the State alone: the held command and the friction stretch are in it, and
+// the step count is its time over the step.
 struct PhysicsSnapshot::Data {
   SimTK::State state;
-  JointCommand command;
-  std::array<SimTK::Vec3, kNumContactSites> stretch{};
-  long steps = 0;
 };
 
 }  // namespace crawlsim
