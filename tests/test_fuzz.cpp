@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <random>
 #include <string>
@@ -13,23 +14,30 @@
 
 #include "LuaSandbox.h"
 #include "ScenarioApi.h"
+#include "ModelLoader.h"
 #include "control/Parameters.h"
+#include "support/PlainCrawl.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* kValid =
-    "scenario{ name = \"fuzz\", duration = 5.0, seed = 3, log_dt = 0.02 }\n"
-    "mark{ id = \"m1\", x = 1.442, y = 0.234, hand = \"left\", radius = 0.03 }\n"
-    "cpg.mu = 0.25 decision.touch_time = 0.4\n"
-    "at(1.0, function() cpg.k_stance = 30 end)\n"
-    "every(0.5, function() if sim.fell() then print(sim.time) end end)\n"
-    "on(\"reached\", function(id, hand, err) print(id, hand, err) end)\n"
-    "rules.choose_hand = function(mark) return \"left\" end\n"
-    "local h = require \"helpers\"\n"
-    "expect.reached(\"m1\", 0.03)\n"
-    "expect.that(\"ok\", function() return h.near(1, 1, 0) end)\n";
+// A valid scenario to truncate and mutate; its mark 3 cm outside the left hand's natural
+// landing (the first after 4.5 s) of a plain crawl, taken from that crawl.
+std::string validScenario() {
+  static const crawlsim::Touchdown land =
+      crawlsim::test::findPlainCrawlTouchdown(crawlsim::loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua"), "left_arm", 4.5);
+  return "scenario{ name = \"fuzz\", duration = 5.0, seed = 3, log_dt = 0.02 }\n" +
+         fmt::format("mark{{ id = \"m1\", x = {:.17g}, y = {:.17g}, hand = \"left\", radius = 0.03 }}\n", land.x, land.y + 0.03) +
+         "cpg.mu = 0.25 decision.touch_time = 0.4\n"
+         "at(1.0, function() cpg.k_stance = 30 end)\n"
+         "every(0.5, function() if sim.fell() then print(sim.time) end end)\n"
+         "on(\"reached\", function(id, hand, err) print(id, hand, err) end)\n"
+         "rules.choose_hand = function(mark) return \"left\" end\n"
+         "local h = require \"helpers\"\n"
+         "expect.reached(\"m1\", 0.03)\n"
+         "expect.that(\"ok\", function() return h.near(1, 1, 0) end)\n";
+}
 
 const std::vector<std::string> kTokens = {
     "scenario", "mark", "at", "every", "on", "rules", "expect", "sim", "cpg", "gait", "discrete", "decision",
@@ -77,12 +85,12 @@ std::string generate(std::mt19937& rng, int kind) {
       break;
     }
     case 1: {  // truncated valid scenario
-      const std::string v = kValid;
+      const std::string v = validScenario();
       s = v.substr(0, static_cast<std::size_t>(uniform(rng, 0, static_cast<int>(v.size()))));
       break;
     }
     case 2: {  // byte mutations of a valid scenario
-      s = kValid;
+      s = validScenario();
       const int n = uniform(rng, 1, 8);
       for (int i = 0; i < n; ++i) s[static_cast<std::size_t>(uniform(rng, 0, static_cast<int>(s.size()) - 1))] =
                                      static_cast<char>(uniform(rng, 0, 255));

@@ -3,14 +3,18 @@
 // small scenario to a temporary folder and runs the crawlsim executable on it.
 #include <gtest/gtest.h>
 
+#include "support/PlainCrawl.h"
 #include "support/Process.h"
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <string>
+
+#include "ModelLoader.h"
 
 namespace fs = std::filesystem;
 
@@ -37,13 +41,18 @@ Run runScript(const std::string& name, const std::string& script, const std::str
 
 bool has(const Run& r, const std::string& s) { return r.output.find(s) != std::string::npos; }
 
-// The left hand's natural landing near t = 4.76 s (crawl_only.lua) with a 1 cm offset.
-const char* kLeftMark = "mark{ id = \"m1\", x = 1.442, y = 0.214, hand = \"left\" }\n";
+// A mark 1 cm outside the left hand's natural landing (its first after 4.5 s, near t =
+// 4.76 s) in a plain crawl, taken from that crawl.
+std::string leftMark() {
+  static const crawlsim::Touchdown land =
+      crawlsim::test::findPlainCrawlTouchdown(crawlsim::loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua"), "left_arm", 4.5);
+  return fmt::format("mark{{ id = \"m1\", x = {:.17g}, y = {:.17g}, hand = \"left\" }}\n", land.x, land.y + 0.01);
+}
 
 }  // namespace
 
 TEST(ScenarioRules, ChooseHandErrorIsExit2WithTimeAndLine) {
-  auto r = runScript("rule_error", std::string("scenario{ name = \"rule_error\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("rule_error", std::string("scenario{ name = \"rule_error\", duration = 6 }\n") + leftMark() +
                                        "rules.choose_hand = function(mark)\n"
                                        "  error(\"no hand for \" .. mark.id)   -- line 4\n"
                                        "end\n");
@@ -54,12 +63,12 @@ TEST(ScenarioRules, ChooseHandErrorIsExit2WithTimeAndLine) {
 }
 
 TEST(ScenarioRules, WrongReturnTypesAreExit2) {
-  auto hand = runScript("rule_badhand", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto hand = runScript("rule_badhand", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                             "rules.choose_hand = function() return \"middle\" end\n");
   EXPECT_EQ(hand.code, 2) << hand.output;
   EXPECT_TRUE(has(hand, "rules.choose_hand must return \"left\", \"right\" or nil")) << hand.output;
   EXPECT_TRUE(has(hand, "got \"middle\"")) << hand.output;
-  auto rel = runScript("rule_badrelease", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto rel = runScript("rule_badrelease", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                               "rules.release = function() return 1 end\n");
   EXPECT_EQ(rel.code, 2) << rel.output;
   EXPECT_TRUE(has(rel, "rules.release at t=")) << rel.output;
@@ -78,7 +87,7 @@ TEST(ScenarioRules, UnknownRuleAndNonFunctionAreRefused) {
 TEST(ScenarioRules, NilRestoresTheDefaultRule) {
   // The override would send the right hand (which cannot reach this mark); assigning nil
   // brings back the paper's rule: the mark's own hand, the left one.
-  auto r = runScript("rule_nil", std::string("scenario{ name = \"rule_nil\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("rule_nil", std::string("scenario{ name = \"rule_nil\", duration = 6 }\n") + leftMark() +
                                      "rules.choose_hand = function() return \"right\" end\n"
                                      "assert(type(rules.choose_hand) == \"function\")\n"
                                      "rules.choose_hand = nil\n"
@@ -90,7 +99,7 @@ TEST(ScenarioRules, NilRestoresTheDefaultRule) {
 
 TEST(ScenarioRules, RuleSetInsideACallbackAndNilFallsBack) {
   // can_start_reach vetoes every reach until t = 3 s, then returns nil (= the default).
-  auto r = runScript("rule_live", std::string("scenario{ name = \"rule_live\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("rule_live", std::string("scenario{ name = \"rule_live\", duration = 6 }\n") + leftMark() +
                                       "local bad_args = 0\n"
                                       "at(0.5, function()\n"
                                       "  rules.can_start_reach = function(hand, progress)\n"
@@ -106,7 +115,7 @@ TEST(ScenarioRules, RuleSetInsideACallbackAndNilFallsBack) {
 }
 
 TEST(ScenarioRules, IsReachableFalseMeansNoReach) {
-  auto r = runScript("rule_unreachable", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("rule_unreachable", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                              "local asked = 0\n"
                                              "rules.is_reachable = function(mark, hand)\n"
                                              "  assert(mark.id == 'm1' and mark.radius == 0.03 and hand == 'left')\n"
@@ -124,7 +133,7 @@ TEST(ScenarioRules, IsReachableFalseMeansNoReach) {
 
 TEST(ScenarioRules, ReleaseBeforeTheTouchTimeLeavesTheMarkUnreached) {
   // With the default touch time (0.5 s) a rule releasing at 0.3 s lets go first.
-  auto r = runScript("rule_early", std::string("scenario{ name = \"x\", duration = 5.3 }\n") + kLeftMark +
+  auto r = runScript("rule_early", std::string("scenario{ name = \"x\", duration = 5.3 }\n") + leftMark() +
                                        "rules.release = function(mark, hand, contact_time) return contact_time >= 0.3 end\n"
                                        "expect.that(\"released early, not reached\", function()\n"
                                        "  local m = sim.mark('m1')\n"
@@ -135,7 +144,7 @@ TEST(ScenarioRules, ReleaseBeforeTheTouchTimeLeavesTheMarkUnreached) {
 }
 
 TEST(ScenarioEvents, ReachEventsCarryMarkHandAndError) {
-  auto r = runScript("events_reach", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("events_reach", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                          "local seen = {}\n"
                                          "for _, name in ipairs{'reach_start', 'touchdown', 'reached', 'released'} do\n"
                                          "  on(name, function(id, hand, err)\n"
@@ -203,14 +212,14 @@ TEST(ScenarioEvents, CallbackErrorIsExit2WithTime) {
 }
 
 TEST(ScenarioRules, MarksCannotChangeInsideARule) {
-  auto r = runScript("rule_addmark", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("rule_addmark", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                          "rules.choose_hand = function(m) mark{ x = 3, y = 0 } return 'left' end\n");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(has(r, "mark{} cannot be called inside a decision rule")) << r.output;
 }
 
 TEST(ScenarioApiMarks, RemoveMarkWhileRunning) {
-  auto r = runScript("remove_mark", std::string("scenario{ name = \"x\", duration = 6 }\n") + kLeftMark +
+  auto r = runScript("remove_mark", std::string("scenario{ name = \"x\", duration = 6 }\n") + leftMark() +
                                         "at(1.0, function() assert(remove_mark('m1')) end)\n"
                                         "expect.that(\"removed, never reached\", function()\n"
                                         "  local m = sim.mark('m1') return not m.active and not m.reached end)\n");
