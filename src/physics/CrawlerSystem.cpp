@@ -87,14 +87,16 @@ JointTorque calcJointTorque(const JointSpec& spec, double target, double target_
 class JointForce : public Force::Custom::Implementation {
  public:
   explicit JointForce(CrawlerSystem::Impl* sys) : sys_(sys) {}
-  // The held servo command, a discrete variable starting at the posture.
+  // The held servo command and the first step's, discrete variables starting at the posture.
   void realizeTopology(State& s) const override {
     sys_->command_var =
+        sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<JointCommand>(sys_->initial_command));
+    sys_->first_command_var =
         sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<JointCommand>(sys_->initial_command));
   }
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility) const override {
     const double kStop = sys_->options.stop_stiffness, dStop = sys_->options.stop_dissipation;
-    const JointCommand& command = sys_->getCommand(s);
+    const JointCommand& command = sys_->getHeldCommand(s);
     for (int n = 0; n < kNumJoints; ++n) {
       const double q = sys_->getJointAngle(s, n);
       const double u = sys_->getJointRate(s, n);
@@ -107,7 +109,7 @@ class JointForce : public Force::Custom::Implementation {
   // stop springs; damping excluded.
   Real calcPotentialEnergy(const State& s) const override {
     const double kStop = sys_->options.stop_stiffness;
-    const JointCommand& command = sys_->getCommand(s);
+    const JointCommand& command = sys_->getHeldCommand(s);
     Real pe = 0;
     for (int n = 0; n < kNumJoints; ++n) {
       const auto& spec = sys_->model.joints[n];
@@ -316,7 +318,7 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
                                      ForceJacobians& jac) const {
   addGravity(matter, s, Vec3(0, 0, -model.gravity), body);
   const double kStop = options.stop_stiffness, dStop = options.stop_dissipation;
-  const JointCommand& command = getCommand(s);
+  const JointCommand& command = getHeldCommand(s);
   for (int n = 0; n < kNumJoints; ++n) {
     const double q = getJointAngle(s, n);
     const double u = getJointRate(s, n);
@@ -359,6 +361,15 @@ const JointCommand& CrawlerSystem::Impl::getCommand(const State& s) const {
 
 void CrawlerSystem::Impl::setCommand(State& s, const JointCommand& c) const {
   Value<JointCommand>::updDowncast(forces.updDiscreteVariable(s, command_var)).upd() = c;
+}
+
+void CrawlerSystem::Impl::setFirstCommand(State& s, const JointCommand& c) const {
+  Value<JointCommand>::updDowncast(forces.updDiscreteVariable(s, first_command_var)).upd() = c;
+}
+
+const JointCommand& CrawlerSystem::Impl::getHeldCommand(const State& s) const {
+  const DiscreteVariableIndex v = s.getTime() == 0 ? first_command_var : command_var;
+  return Value<JointCommand>::downcast(forces.getDiscreteVariable(s, v)).get();
 }
 
 const CrawlerSystem::Impl::Stretch& CrawlerSystem::Impl::getStretch(const State& s) const {
@@ -464,6 +475,7 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
   // Before the integrator realizes its first state: Simbody's integrator takes the first
   // step's accelerations now, with this command (see setCommand()).
   I.setCommand(s, first_command);
+  I.setFirstCommand(s, first_command);
   I.setStretch(s, zeroStretch());  // the default state's, said again
   I.steps = 0;
   if (I.options.integrator == Integrator::SemiExplicitEuler) {
@@ -485,13 +497,13 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
 
 void CrawlerSystem::setCommand(const JointCommand& command) {
   Impl& I = *impl_;
-  // Simbody's integrator computed the first step's accelerations in initialize() (from
-  // first_command) and takes them as they are: a command set before the first step never
-  // acts there, so it is not held (every trajectory so far was made this way; a snapshot
-  // at step 0 and a fresh start hold the same command). From the first step on, each
-  // step's forces are evaluated at its start, with the command held then.
-  if (I.integrator && I.steps == 0) return;
-  I.setCommand(I.updState(), command);
+  State& s = I.updState();
+  I.setCommand(s, command);
+  // Simbody's integrator computed the first step's accelerations in initialize(), from
+  // first_command, and takes them as they are: a command set before the first step acts
+  // from the second step on (every trajectory so far was made this way). The implicit
+  // integrator evaluates the first step's forces at its start: with this command.
+  if (I.implicit && I.steps == 0) I.setFirstCommand(s, command);
 }
 
 void CrawlerSystem::step() {

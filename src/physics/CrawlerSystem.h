@@ -70,9 +70,9 @@ class CrawlerSystem {
   void initialize(const JointCommand& first_command);
 
   // The servo set points used from now on (held over the next steps; kept in the State).
-  // With Simbody's integrator (SemiExplicitEuler) a command set before the first step does
-  // not act on it: the integrator took the first step's accelerations in initialize(), with
-  // first_command.
+  // With Simbody's integrator (SemiExplicitEuler) a command set before the first step acts
+  // from the second on: the integrator took the first step's accelerations in initialize(),
+  // with first_command.
   void setCommand(const JointCommand& command);
 
   // One integrator step of options().step. Throws std::runtime_error if Simbody fails.

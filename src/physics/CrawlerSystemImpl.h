@@ -60,17 +60,24 @@ struct CrawlerSystem::Impl {
   bool torso_is_body_frame = true;
   SimTK::Transform X_BT;
   std::array<SphereSite, kNumContactSites> sites;
-  // What the physics carries from step to step besides q and u lives in the State, as two
+  // What the physics carries from step to step besides q and u lives in the State, as
   // discrete variables of the force subsystem (each invalidates Stage::Dynamics, whose forces
   // read it), so a copy of the State is the whole physical state of a run:
   // - the held servo command: set between steps (sample and hold), read by the servo force;
+  // - the first step's command (read instead at t = 0): Simbody's integrator took the first
+  //   step's accelerations in initialize(), from initialize()'s first_command, so a command
+  //   set before the first step acts from the second step on; the implicit integrator
+  //   evaluates the first step's forces at its start, with the command set by then;
   // - the friction springs' stretch: updated at each step's end from the step's slip, held
   //   during the step; zero while a sphere is off the ground.
   // Allocated by the two force elements' realizeTopology().
   using Stretch = std::array<SimTK::Vec3, kNumContactSites>;
-  SimTK::DiscreteVariableIndex command_var, stretch_var;
-  const JointCommand& getCommand(const SimTK::State& s) const;
+  SimTK::DiscreteVariableIndex command_var, first_command_var, stretch_var;
+  // The command the servos hold over the step starting at s (the first step's at t = 0).
+  const JointCommand& getHeldCommand(const SimTK::State& s) const;
+  const JointCommand& getCommand(const SimTK::State& s) const;  // the held command variable
   void setCommand(SimTK::State& s, const JointCommand& c) const;
+  void setFirstCommand(SimTK::State& s, const JointCommand& c) const;
   const Stretch& getStretch(const SimTK::State& s) const;
   void setStretch(SimTK::State& s, const Stretch& st) const;
   void updateFrictionState(double h);
