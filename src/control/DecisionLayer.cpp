@@ -15,6 +15,20 @@ constexpr double kPassedBehind = 0.10;
 // Projected Gauss-Newton steps of the closest-posture IK: with a joint on its stop the
 // free two converge within a few; 30 leave < 1e-6 m of change on the course marks.
 constexpr int kNearestIkIterations = 30;
+// Swing progress past which a hand's first contact is its landing: earlier in swing a
+// touch is the lifting hand scuffing the ground (the lift fades in the last fifth).
+constexpr double kNaturalLandingProgress = 0.8;
+// ... and past which a reaching hand's contact is its touchdown on the mark: a reach
+// aims the hand down in the second half of the swing, so it may land early.
+constexpr double kReachTouchdownProgress = 0.5;
+// m between a natural landing and its prediction beyond which the step was a stumble,
+// not a sample of the prediction's bias (the bias itself stays within ~3 cm).
+constexpr double kStumbleError = 0.15;
+// s into stance after the last goal update before a reach that has not touched down is
+// given up: longer than the primitive needs to bring the hand down (~4.7 / gamma = 0.19 s).
+constexpr double kNoTouchdownGrace = 0.3;
+// Heading within 60 deg of +x (cos 60 = 0.5): the passed test may bound marks by x.
+constexpr double kMostlyAlongX = 0.5;
 constexpr double kAnchorRateTau = 0.02;  // s, low-pass of the anchored goal's rate (a few IK updates)
 }  // namespace
 
@@ -312,7 +326,7 @@ void DecisionLayer::updatePassedMarks(const Context& ctx) {
     if (behind) passed_now_.push_back(mi);
     return behind;
   };
-  if (fwd.x() > 0.5) {
+  if (fwd.x() > kMostlyAlongX) {
     double xMax = INFINITY;
     for (const auto& hp : s.hand_position)
       xMax = std::min(xMax, (-kPassedBehind + fwd.dot(hp.head<2>()) + std::abs(fwd.y()) * passed_front_.getMaxAbsY()) / fwd.x());
@@ -432,12 +446,12 @@ void DecisionLayer::update(const Context& given, double dt) {
           pending_valid_[hi][bin] = true;
         }
       }
-      if (touchdownNow && (stance || progress > 0.8)) {
+      if (touchdownNow && (stance || progress > kNaturalLandingProgress)) {
         const Eigen::Vector2d point(contact.point.x(), contact.point.y());
         for (int bin = 0; bin < kBins; ++bin) {
           if (!pending_valid_[hi][bin]) continue;
           const Eigen::Vector2d err = point - pending_prediction_[hi][bin];
-          if (err.norm() > 0.15) continue;  // a stumble is not a calibration
+          if (err.norm() > kStumbleError) continue;  // a stumble is not a calibration
           const double g = calibrated_steps_[hi][bin] == 0 ? 1.0 : p_->decision.calibration_gain;
           landing_bias_[hi][bin] += g * (err - landing_bias_[hi][bin]);
           calibrated_steps_[hi][bin]++;
@@ -488,7 +502,7 @@ void DecisionLayer::update(const Context& given, double dt) {
     const double err = std::hypot(contact.point.x() - m.x, contact.point.y() - m.y);
     switch (task.phase) {
       case TaskPhase::Swing:
-        if (contact.touching && (stance || calcSwingProgress(ctx, h) > 0.5)) {
+        if (contact.touching && (stance || calcSwingProgress(ctx, h) > kReachTouchdownProgress)) {
           task.touched = true;
           if (!m.touchdown_s) {
             m.touchdown_s = ctx.t;
@@ -512,7 +526,7 @@ void DecisionLayer::update(const Context& given, double dt) {
           task.contact_time = 0;
           break;
         }
-        if (stance && ctx.t >= task.next_update + 0.3) {  // landed nowhere near: give up
+        if (stance && ctx.t >= task.next_update + kNoTouchdownGrace) {  // landed nowhere near: give up
           release(ctx, h, "no touchdown");
           break;
         }
