@@ -4,6 +4,7 @@
 // until the hand leaves the ground.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 #include <stdexcept>
 #include <string>
@@ -88,6 +89,37 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
   r.marks = sim.controller().decision().marks();
   r.fell = sim.metrics().fell();
   return r;
+}
+
+// scenarios/lib/helpers.lua's helpers.course, the same generator (Course.LuaAndCppLayTheSameCourse):
+// n marks for alternating hands from startX, each next one 0.30-0.55 m further along x,
+// each up to 6 cm either side of its hand's track.
+inline std::uint32_t mixSeed(std::uint32_t s) {
+  s ^= s >> 16, s *= 0x7feb352du;
+  s ^= s >> 15, s *= 0x846ca68bu;
+  return s ^ (s >> 16);
+}
+
+inline std::vector<Mark> layCourse(unsigned seed, double startX, double leftY, double rightY, int n = 8) {
+  std::uint64_t state = mixSeed(seed);
+  auto uniform = [&state](double lo, double hi) {  // Numerical Recipes' 32-bit LCG
+    state = (1664525ull * state + 1013904223ull) % 4294967296ull;
+    return lo + (hi - lo) * static_cast<double>(state) / 4294967296.0;
+  };
+  std::vector<Mark> out;
+  double x = startX;
+  Hand h = Hand::Left;
+  for (int i = 1; i <= n; ++i) {
+    Mark m;
+    m.id = "stone" + std::to_string(i);
+    m.x = x;
+    m.y = (h == Hand::Left ? leftY : rightY) + uniform(-0.06, 0.06);
+    m.hand = h;
+    out.push_back(m);
+    x += uniform(0.30, 0.55);
+    h = h == Hand::Left ? Hand::Right : Hand::Left;
+  }
+  return out;
 }
 
 inline const CourseRun& plainCrawl() {

@@ -7,8 +7,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <vector>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "CourseRun.h"
+#include "support/Process.h"
 
 namespace crawlsim {
 namespace {
@@ -37,6 +42,55 @@ TEST(Course, SingleReachHeadingAndSpeedRecover) {
               v / vPlain);
   EXPECT_LE(std::abs(dYaw), 3.0);
   EXPECT_GE(v / vPlain, 0.9);
+}
+
+// The course tests lay their courses in C++; scenarios lay them with helpers.course. Both
+// must lay the same marks, to the last bit, for the same seed.
+TEST(Course, LuaAndCppLayTheSameCourse) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / "crawlsim_course_generator";
+  fs::remove_all(d);
+  fs::create_directories(d / "lib");
+  fs::copy_file(fs::path(CRAWLSIM_SOURCE_DIR) / "scenarios" / "lib" / "helpers.lua", d / "lib" / "helpers.lua");
+  std::size_t compared = 0;
+  for (const unsigned seed : {1u, 7u, 123456789u}) {
+    std::ofstream(d / "course.lua") << "local helpers = require \"helpers\"\n"
+                                       "scenario{ name = \"course\", duration = 0.01 }\n"
+                                       "for _, m in ipairs(helpers.course{ seed = " << seed << ", start_x = 1.5, left_y = 0.2, right_y = -0.08 }) do\n"
+                                       "  print(string.format(\"stone %s %.17g %.17g %s\", m.id, m.x, m.y, m.hand))\n"
+                                       "end\n";
+    const auto r = test::runShell(std::string(CRAWLSIM_EXE) + " run " + (d / "course.lua").string() + " --quiet --out " +
+                                  (d / "out").string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto marks = layCourse(seed, 1.5, 0.2, -0.08);
+    std::istringstream lines(r.output);
+    std::string word, id, hand;
+    double x = 0, y = 0;
+    while (lines >> word) {
+      if (word != "stone") continue;
+      lines >> id >> x >> y >> hand;
+      const std::size_t i = std::stoul(id.substr(5)) - 1;
+      ASSERT_LT(i, marks.size());
+      EXPECT_EQ(marks[i].x, x) << seed << " " << id;
+      EXPECT_EQ(marks[i].y, y) << seed << " " << id;
+      EXPECT_EQ(std::string(marks[i].hand == Hand::Left ? "left" : "right"), hand) << seed << " " << id;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 24u);
+}
+
+// Ten seeds lay ten different courses: the first stone's offset from its track spreads over
+// at least half of the +-6 cm range (seeded straight into the LCG, consecutive seeds gave
+// 4.7-5.5 cm inward for every first stone).
+TEST(Course, SeedsLayIndependentCourses) {
+  double lo = 1, hi = -1;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const double dy = layCourse(seed, 0, 0, 0)[0].y;
+    lo = std::min(lo, dy), hi = std::max(hi, dy);
+  }
+  std::printf("[ measured ] first stones of seeds 1-10 between %+.3f and %+.3f m of the track\n", lo, hi);
+  EXPECT_GE(hi - lo, 0.06);
 }
 
 }  // namespace

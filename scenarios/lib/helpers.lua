@@ -55,7 +55,16 @@ function helpers.course(o)
   local track = { left = o.left_y or helpers.natural_landing.left.y, right = o.right_y or helpers.natural_landing.right.y }
   local gap_min, gap_max, side = o.gap_min or 0.30, o.gap_max or 0.55, o.side or 0.06
   local hand = o.first or "left"
-  local state = (seed * 2654435761 + 12345) % 4294967296
+  -- The seed is hashed into the first state (a 32-bit integer mix): seeded straight in,
+  -- consecutive seeds gave draws in arithmetic progression (the first stone of seeds 1..10
+  -- all lay 4.7-5.5 cm inward of the track).
+  local s = math.tointeger(seed)
+  if s == nil or s < 0 then error("helpers.course: seed must be a whole number >= 0, got " .. tostring(seed), 2) end
+  s = s & 0xffffffff
+  s = s ~ (s >> 16); s = (s * 0x7feb352d) & 0xffffffff
+  s = s ~ (s >> 15); s = (s * 0x846ca68b) & 0xffffffff
+  s = s ~ (s >> 16)
+  local state = s
   local function uniform(lo, hi)   -- Numerical Recipes' LCG constants
     state = (1664525 * state + 1013904223) % 4294967296
     return lo + (hi - lo) * state / 4294967296

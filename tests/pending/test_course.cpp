@@ -21,28 +21,6 @@ namespace {
 
 using namespace course;
 
-// scenarios/lib/helpers.lua's helpers.course, the same generator.
-std::vector<Mark> layCourse(unsigned seed, double startX, double leftY, double rightY) {
-  std::uint64_t state = (static_cast<std::uint64_t>(seed) * 2654435761ull + 12345ull) % 4294967296ull;
-  auto uniform = [&state](double lo, double hi) {
-    state = (1664525ull * state + 1013904223ull) % 4294967296ull;
-    return lo + (hi - lo) * static_cast<double>(state) / 4294967296.0;
-  };
-  std::vector<Mark> out;
-  double x = startX;
-  Hand h = Hand::Left;
-  for (int i = 1; i <= 8; ++i) {
-    Mark m;
-    m.id = "stone" + std::to_string(i);
-    m.x = x;
-    m.y = (h == Hand::Left ? leftY : rightY) + uniform(-0.06, 0.06);
-    m.hand = h;
-    out.push_back(m);
-    x += uniform(0.30, 0.55);
-    h = h == Hand::Left ? Hand::Right : Hand::Left;
-  }
-  return out;
-}
 
 TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   double startX = 0;
