@@ -55,7 +55,7 @@ struct DecisionParams {
   double touch_time = 0.35;
   // m: a hand this close above the ground still rests on its mark (the touch time goes
   // on). Its load passes through ~0 mid-stance while the other diagonal carries the body:
-  // on 10 seeded courses 22 of 27 reaches broke contact, 10 of them without the hand
+  // on 10 seeded courses 17 of 31 reaches broke contact, 7 of them without the hand
   // rising 3 mm (tests/CourseRun.h). 3 mm is the contact's static sinking under a quarter
   // of the weight: the hand is on the ground at the contact model's resolution.
   double rest_gap = 0.003;

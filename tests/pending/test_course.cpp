@@ -1,10 +1,12 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): issue 12's bars for hand
 // placement along a course, not reached on this revision. Measured by copying this file to
-// tests/ and running --gtest_filter='Course.Ten*' (revision 56f0eec, 10 courses x 8 marks):
-//   defaults (planner off, decision.ik_tolerance 0.015):        7 of 80 reached, 6 of 27 reaches held within 1 cm
-//   planner.enabled = 1:                                         15 of 80, 3 of 34, no fall
-//   decision.anchor_stance = 1, anchor_nominal = 0:              17 of 80, 13 of 23, 2 of 10 fell
-//   both:                                                         9 of 80, 2 of 23
+// tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
+// into the generator, decision.rest_gap 3 mm; a reach's slide from touchdown until its
+// arm's swing begins):
+//   defaults (planner off):                                      20 of 80 reached, 1 of 31 reaches held within 1 cm, no fall
+//   planner.enabled = true:                                      11 of 80, 0 of 22
+//   decision.anchor_stance = true, anchor_nominal = false:       15 of 80, 4 of 19
+//   both:                                                         8 of 80, 0 of 14, 2 of 10 fell
 // (bar: 72 of 80, 95 % held). The single-reach bar is met and built: tests/test_course.cpp.
 // Move this test to tests/ once the controller reaches the bars; never lower them.
 #include <gtest/gtest.h>
