@@ -21,6 +21,8 @@
 #include "params/ScenarioOptions.h"
 #include "physics/CrawlerSystemImpl.h"
 #include "support/Process.h"
+#include "support/RequireParam.h"
+#include "support/ScratchFiles.h"
 
 namespace fs = std::filesystem;
 
@@ -37,25 +39,11 @@ namespace {
 using crawlsim::test::CommandResult;
 using crawlsim::test::slurp;
 
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("crawlsim_typed_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return crawlsim::test::makeScratch("typed", name); }
+using crawlsim::test::has;
+using crawlsim::test::writeIn;
 
-fs::path writeIn(const fs::path& dir, const std::string& file, const std::string& text) {
-  std::ofstream(dir / file) << text;
-  return dir / file;
-}
-
-bool has(const CommandResult& r, const std::string& s) { return r.output.find(s) != std::string::npos; }
-
-const crawlsim::ParamSpec& spec(const char* group, const char* name) {
-  const crawlsim::ParamSpec* s = crawlsim::findParam(group, name);
-  if (!s) throw std::logic_error(std::string("no parameter ") + group + "." + name);
-  return *s;
-}
+const crawlsim::ParamSpec& spec(const char* group, const char* name) { return crawlsim::test::requireParam(group, name); }
 
 // --- Booleans ---
 
