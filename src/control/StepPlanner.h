@@ -29,6 +29,8 @@ class StepPlanner {
     stride_ = {kBaseStride, kBaseStride};
     was_touching_ = {};
     onsets_ = {};
+    scale_sum_ = {};
+    scale_time_ = {};
     want_ = 1.0;
   }
 
@@ -59,11 +61,16 @@ class StepPlanner {
       onsetNow = true;
       ++onsets_[hi];
       const Eigen::Vector2d p = s.contact[hi].point.head<2>();
-      if (last_td_valid_[hi] && scale_ == 1.0 && plan_.mark < 0) {
-        const double st = (p - last_td_[hi]).norm();
+      // The stride at the base amplitude: each settled stride over the mean factor on mu
+      // since the last landing (the stride is about proportional to mu: 0.195 m at 0.2,
+      // 0.285 m at 0.3). Measured only while the factor stayed 1, the first strides from
+      // rest (~0.17 m) were kept for the whole run and every plan asked for twice the steps.
+      if (last_td_valid_[hi] && onsets_[hi] > kSettledOnsets && scale_time_[hi] > 0) {
+        const double st = (p - last_td_[hi]).norm() / (scale_sum_[hi] / scale_time_[hi]);
         if (st > 0.1 && st < 0.4) stride_[hi] = st;
       }
       last_td_[hi] = p, last_td_valid_[hi] = true;
+      scale_sum_[hi] = scale_time_[hi] = 0;
     }
     // Re-planned at each arm's stance onset (a step-to-step decision, like footstep
     // planners): predictions made mid-stance a whole stride ahead scattered by +-5 cm and
@@ -78,6 +85,7 @@ class StepPlanner {
     const double maxStep = p_->max_rate * dt;
     scale_ += std::clamp(want - scale_, -maxStep, maxStep);
     if (std::abs(scale_ - 1.0) < 1e-12 && want == 1.0) scale_ = 1.0;
+    for (int hi = 0; hi < 2; ++hi) scale_sum_[hi] += scale_ * dt, scale_time_[hi] += dt;
   }
 
  private:
@@ -150,6 +158,7 @@ class StepPlanner {
   std::array<double, 2> stride_{{kBaseStride, kBaseStride}};
   std::array<bool, 2> was_touching_{};
   std::array<int, 2> onsets_{};
+  std::array<double, 2> scale_sum_{}, scale_time_{};  // integral of the factor, and time, since each hand's last landing
   double want_ = 1.0;
   std::vector<std::pair<double, int>> order_;  // (distance ahead of the torso, mark), scratch
 };

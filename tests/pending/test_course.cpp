@@ -4,9 +4,9 @@
 // into the generator, decision.rest_gap 3 mm; a reach's slide from touchdown until its
 // arm's swing begins):
 //   defaults (planner off):                                      20 of 80 reached, 1 of 31 reaches held within 1 cm, no fall
-//   planner.enabled = true:                                      11 of 80, 0 of 22
+//   planner.enabled = true:                                      20 of 80, 1 of 36 (11 of 80 before its stride fix)
 //   decision.anchor_stance = true, anchor_nominal = false:       15 of 80, 4 of 19
-//   both:                                                         8 of 80, 0 of 14, 2 of 10 fell
+//   both (before the planner's stride fix):                       8 of 80, 0 of 14, 2 of 10 fell
 // (bar: 72 of 80, 95 % held). The single-reach bar is met and built: tests/test_course.cpp.
 // Move this test to tests/ once the controller reaches the bars; never lower them.
 #include <gtest/gtest.h>
