@@ -205,7 +205,7 @@ const std::vector<std::string>& recordColumns() {
   static const std::vector<std::string> cols = {
       "index",          "reached",          "used_hand",      "error_m",         "fell",           "fall_time_s",
       "unsafe_skips",   "speed_before_mps", "speed_after_mps", "speed_after_plain_mps", "recovery_ratio",
-      "recovery_time_s", "distance_m",      "error",          "key"};
+      "recovery_time_s", "distance_m",      "error",          "reason",          "key"};
   return cols;
 }
 
@@ -587,6 +587,14 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   std::string all;
   for (const auto& w : why) all += (all.empty() ? "" : "; ") + w;
   rec["error"] = all.empty() ? ordered_json(nullptr) : ordered_json(all);
+  // Why the point's mark was not reached (empty when it was): the wording of summary.json's
+  // marks[].reason (RunSummary.cpp), the last column so the others keep their places.
+  std::string reason;
+  if (m && !m->reached) {
+    reason = explainMiss(*m, sim.controller().params().decision.reach_distance);
+    if (met.fell() && !m->passed && m->miss.empty()) reason = "the robot fell first (" + reason + ")";
+  }
+  rec["reason"] = reason.empty() ? ordered_json(nullptr) : ordered_json(reason);
 }
 
 // Runs one scenario (the base, with the sweep's point applied) and returns its record.
