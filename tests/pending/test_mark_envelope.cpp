@@ -6,7 +6,13 @@
 // (it runs `crawlsim sweep scenarios/sweeps/mark_envelope.lua --jobs 2 --quiet` and judges
 // every point with the oracle of tests/MarkEnvelope.h), on the revision of wt-envelope's
 // first commit of this file (main be9a6f8 + the results.csv `reason` column):
-//   MEASURED_FIGURES
+//   points 154, reached 36, misses outside the envelope 66 (kinematics 66, safety 0),
+//   misses inside 52, fell 0; reached although outside the envelope 0. The inside misses'
+//   reasons: 15 out of reach by (reach_distance 0.12 m), 15 out of the arm's reach (inverse
+//   kinematics), 12 touched down off then left the mark, 6 refused by the safety check,
+//   2 swing began before the touch time, 2 touched down more than 3 cm from the mark.
+//   (With an exact-IK envelope, no 3 cm allowance: 26 inside, 9 reached outside it.)
+// (bar: 139 of 154 reached, or no miss inside). Point by point: docs/sweep_mark_envelope/.
 // Move this test to tests/ once the controller reaches the bar; never lower it.
 #include <gtest/gtest.h>
 
