@@ -40,27 +40,30 @@ void writeFile(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
-// results.csv as rows of column -> cell (no quoted cells with commas in these sweeps
-// but the error column, which is last and read to the end of the line).
+// results.csv as rows of column -> cell; a quoted cell (the error and reason columns, whose
+// texts hold commas) is read to its closing quote and unquoted.
 std::vector<std::map<std::string, std::string>> readCsv(const fs::path& p) {
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') cells.back() += '"', ++i;
+      else if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) cells.emplace_back();
+      else cells.back() += c;
+    }
+    return cells;
+  };
   std::istringstream csv(slurp(p));
   std::string header, line;
   std::getline(csv, header);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(header);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
+  const std::vector<std::string> names = split(header);
   std::vector<std::map<std::string, std::string>> rows;
   while (std::getline(csv, line)) {
+    const auto cells = split(line);
     std::map<std::string, std::string> row;
-    std::size_t pos = 0;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const bool last = i + 1 == names.size();
-      const std::size_t comma = last ? std::string::npos : line.find(',', pos);
-      row[names[i]] = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-      pos = comma == std::string::npos ? line.size() : comma + 1;
-    }
+    for (std::size_t i = 0; i < names.size(); ++i) row[names[i]] = i < cells.size() ? cells[i] : "";
     rows.push_back(row);
   }
   return rows;
