@@ -5,7 +5,7 @@
 //   build/tests/crawlsim_tests --gtest_filter='MarkEnvelopePending.*'
 // (it runs `crawlsim sweep scenarios/sweeps/mark_envelope.lua --jobs 2 --quiet` and judges
 // every point with the oracle of tests/MarkEnvelope.h), on the revision of wt-envelope's
-// first commit of this file (main be9a6f8 + the results.csv `reason` column):
+// first commit of this file (main be9a6f8 + the results.csv `reason` column; the same on c991e5c):
 //   points 154, reached 36, misses outside the envelope 66 (kinematics 66, safety 0),
 //   misses inside 52, fell 0; reached although outside the envelope 0. The inside misses'
 //   reasons: 15 out of reach by (reach_distance 0.12 m), 15 out of the arm's reach (inverse
