@@ -31,6 +31,7 @@
 #include "ScenarioApi.h"
 #include "TableReader.h"
 #include "app/ContentHash.h"
+#include "sim/RunSummary.h"
 #include "app/RunCommand.h"
 #include "ModelLoader.h"
 #include "params/ParamRegistry.h"
@@ -589,11 +590,7 @@ void recordOutcome(ordered_json& rec, const Simulation& sim, const std::string& 
   rec["error"] = all.empty() ? ordered_json(nullptr) : ordered_json(all);
   // Why the point's mark was not reached (empty when it was): the wording of summary.json's
   // marks[].reason (RunSummary.cpp), the last column so the others keep their places.
-  std::string reason;
-  if (m && !m->reached) {
-    reason = explainMiss(*m, sim.controller().params().decision.reach_distance);
-    if (met.fell() && !m->passed && m->miss.empty()) reason = "the robot fell first (" + reason + ")";
-  }
+  const std::string reason = m ? describeMiss(sim, *m) : std::string();
   rec["reason"] = reason.empty() ? ordered_json(nullptr) : ordered_json(reason);
 }
 

@@ -8,6 +8,13 @@
 
 namespace crawlsim {
 
+std::string describeMiss(const Simulation& sim, const Mark& mk) {
+  if (mk.reached) return "";
+  std::string r = explainMiss(mk, sim.controller().params().decision.reach_distance);
+  if (sim.metrics().fell() && !mk.passed && mk.miss.empty()) r = "the robot fell first (" + r + ")";
+  return r;
+}
+
 void writeRunSummary(const std::string& path, const Simulation& sim, const RunSummaryInfo& info) {
   using nlohmann::ordered_json;
   const auto& m = sim.metrics();
@@ -39,11 +46,6 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
   for (const auto& td : m.touchdowns()) tds.push_back({{"limb", td.limb}, {"t", td.t}, {"x", td.x}, {"y", td.y}});
   j["touchdowns"] = tds;
   // Every mark not reached says why (`reason`, a name scripts outside rely on).
-  auto missReason = [&](const Mark& mk) {
-    std::string r = explainMiss(mk, sim.controller().params().decision.reach_distance);
-    if (m.fell() && !mk.passed && mk.miss.empty()) r = "the robot fell first (" + r + ")";
-    return r;
-  };
   ordered_json marks = ordered_json::array();
   for (const auto& mk : sim.controller().decision().marks()) {
     auto opt = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
@@ -57,7 +59,7 @@ void writeRunSummary(const std::string& path, const Simulation& sim, const RunSu
                      {"error_m", opt(mk.error_m)},
                      {"reached_s", opt(mk.reached_s)},
                      {"attempts", mk.attempts}, {"unsafe_skips", mk.unsafe_skips},
-                     {"reason", mk.reached ? ordered_json(nullptr) : ordered_json(missReason(mk))}});
+                     {"reason", mk.reached ? ordered_json(nullptr) : ordered_json(describeMiss(sim, mk))}});
   }
   j["marks"] = marks;
   ordered_json ex = ordered_json::array();

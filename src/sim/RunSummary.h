@@ -8,6 +8,7 @@
 namespace crawlsim {
 
 class Simulation;
+struct Mark;
 
 struct Expectation {
   std::string text;
@@ -26,5 +27,9 @@ struct RunSummaryInfo {
 };
 
 void writeRunSummary(const std::string& path, const Simulation& sim, const RunSummaryInfo& info);
+
+// Why mark m of this run was not reached, as summary.json's marks[].reason and a sweep's
+// `reason` column word it ("" for a reached mark).
+std::string describeMiss(const Simulation& sim, const Mark& m);
 
 }  // namespace crawlsim
