@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -389,8 +390,8 @@ TEST(Cpg, PhaseAtBoundaries) {
 }
 
 // (f) predictStanceOnset gives the time and x of the next stance onset (vs. a fine
-// integration with bisection): within 2 ms and 1e-3 rad, at h = 1 ms and at h = 2 ms
-// (the step DecisionLayer uses).
+// integration with bisection): within 2 ms and 1e-3 rad, at h = 1 ms, 2 ms (the old
+// default step) and 5 ms (the default step: DecisionLayer predicts at the control step).
 TEST(Cpg, PredictStanceOnsetMatchesIntegration) {
   const CpgParams p;
   Cpg cpg(&p);
@@ -404,7 +405,7 @@ TEST(Cpg, PredictStanceOnsetMatchesIntegration) {
       for (int i = 0; i < kNumLimbs; ++i) {
         const Cpg::StanceOnset ref = oracleStanceOnset(cpg, s, limbAt(i), 3.0);
         ASSERT_TRUE(ref.found);
-        for (double h : {0.001, 0.002}) {
+        for (double h : {0.001, 0.002, 0.005}) {
           const Cpg::StanceOnset got = cpg.predictStanceOnset(s, limbAt(i), h, 3.0);
           ASSERT_TRUE(got.found);
           EXPECT_NEAR(got.time, ref.time, 0.002) << kLimbNames[i] << " h=" << h;
@@ -426,3 +427,43 @@ TEST(Cpg, PredictStanceOnsetMatchesIntegration) {
   const Cpg::StanceOnset none = cpg.predictStanceOnset(s, Limb::LeftArm, 0.001, 0.3);
   EXPECT_FALSE(none.found);
 }
+
+namespace crawlsim {
+namespace {
+
+// (g) StanceOnsetPredictor answers exactly what predictStanceOnset does, bit for bit, for a
+// CPG advanced by its RK4 step between calls: asked every step, every 7th step (the landing
+// calibration's pattern), with a parameter written mid-way (mu, then back) and across
+// several onsets; most calls are answered from the kept copy.
+TEST(Cpg, StanceOnsetPredictorIsPredictStanceOnsetBitForBit) {
+  for (const int every : {1, 7}) {
+    CpgParams p;
+    Cpg cpg(&p);
+    StanceOnsetPredictor predictor;
+    CpgState s = Cpg::trotStart(p);
+    const double h = 0.005, horizon = 3.0;
+    long compared = 0;
+    for (int k = 0; k < 1200; ++k) {  // 6 s, about six cycles
+      if (k == 400) p.mu = 0.25;
+      if (k == 430) p.mu = 0.3;
+      if (k % every == 0)
+        for (int i = 0; i < kNumLimbs; ++i) {
+          const Cpg::StanceOnset want = cpg.predictStanceOnset(s, limbAt(i), h, horizon);
+          const Cpg::StanceOnset got = predictor.predict(cpg, s, limbAt(i), h, horizon);
+          ASSERT_EQ(got.found, want.found) << "step " << k << " " << kLimbNames[i];
+          ASSERT_EQ(std::memcmp(&got.x, &want.x, sizeof(double)), 0) << "step " << k << " " << got.x << " " << want.x;
+          ASSERT_EQ(std::memcmp(&got.time, &want.time, sizeof(double)), 0)
+              << "step " << k << " " << got.time << " " << want.time;
+          ++compared;
+        }
+      cpg.step(s, h);
+    }
+    std::printf("[ measured ] every %d steps: %ld predictions compared, %ld from the kept copy, %ld integrated\n",
+                every, compared, predictor.getHits(), predictor.getMisses());
+    EXPECT_EQ(predictor.getHits() + predictor.getMisses(), compared);
+    EXPECT_GT(predictor.getHits(), 8 * predictor.getMisses());
+  }
+}
+
+}  // namespace
+}  // namespace crawlsim

@@ -126,6 +126,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   // run had marks, a cpg.mu = 0.38 mark laid on that crawl's own landing was never reached.)
   heading_.update(yaw, h, params_->heading.hold || reached_out_);
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
+  ctx.step = h;
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {
       ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;

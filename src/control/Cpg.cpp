@@ -1,6 +1,8 @@
 #include "control/Cpg.h"
 
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 namespace crawlsim {
 
@@ -63,24 +65,70 @@ double Cpg::calcPhase(const CpgState& s, Limb i) const {
 }
 
 Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, double horizon) const {
+  long n = 0;
+  double f = 0;
+  return predictStanceOnset(s0, i, h, horizon, nullptr, n, f);
+}
+
+Cpg::StanceOnset Cpg::predictStanceOnset(const CpgState& s0, Limb i, double h, double horizon,
+                                         std::vector<CpgState>* path, long& n, double& f) const {
   StanceOnset r;
   CpgState s = s0;
   double prevY = s[index(i)].y;
   double prevX = s[index(i)].x;
-  for (double t = 0; t < horizon; t += h) {
+  if (path) path->clear();
+  for (n = 0; static_cast<double>(n) * h < horizon; ++n) {
     step(s, h);
     double y = s[index(i)].y;
     if (prevY <= 0 && y > 0) {
       // Linear interpolation of the crossing inside the last step.
-      double f = prevY / (prevY - y);
+      f = prevY / (prevY - y);
       r.x = prevX + f * (s[index(i)].x - prevX);
-      r.time = t + f * h;
+      r.time = (static_cast<double>(n) + f) * h;
       r.found = true;
       return r;
     }
+    if (path) path->push_back(s);
     prevY = y;
     prevX = s[index(i)].x;
   }
+  return r;
+}
+
+namespace {
+// Bitwise equality: a kept state must be exactly the state it stands for.
+template <class T>
+bool sameBits(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+}  // namespace
+
+Cpg::StanceOnset StanceOnsetPredictor::predict(const Cpg& cpg, const CpgState& s, Limb i, double h, double horizon) {
+  Entry& e = cache_[index(i)];
+  if (e.valid && e.h == h && e.horizon == horizon && sameBits(e.params, cpg.params())) {
+    // s = the kept copy's state after j + 1 steps: the copy from it takes the kept steps
+    // j + 2 .. n (no crossing, as in the kept copy) and then the crossing's step, so it
+    // finds the same crossing after n - j - 1 steps (and n h < horizon bounds those).
+    for (std::size_t j = e.cursor; j < e.path.size(); ++j)
+      if (sameBits(e.path[j], s)) {
+        ++hits_;
+        e.cursor = j;
+        Cpg::StanceOnset r;
+        r.x = e.x;
+        r.time = (static_cast<double>(e.n - static_cast<long>(j) - 1) + e.f) * h;
+        r.found = true;
+        return r;
+      }
+  }
+  ++misses_;
+  const Cpg::StanceOnset r = cpg.predictStanceOnset(s, i, h, horizon, &e.path, e.n, e.f);
+  e.valid = r.found;
+  e.params = cpg.params();
+  e.h = h;
+  e.horizon = horizon;
+  e.cursor = 0;
+  e.x = r.x;
   return r;
 }
 

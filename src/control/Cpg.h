@@ -1,6 +1,8 @@
 #pragma once
 // The rhythmic primitive: four coupled oscillators, exactly eqs. 1-4 of the paper.
 #include <array>
+#include <cstddef>
+#include <vector>
 
 #include "model/Limb.h"
 #include "control/Parameters.h"
@@ -36,6 +38,8 @@ class Cpg {
     double x = 0, time = 0;
     bool found = false;
   };
+  // The copy takes RK4 steps of h while n h < horizon (n steps taken); time = (n + f) h
+  // with f the crossing's fraction of its step.
   StanceOnset predictStanceOnset(const CpgState& s, Limb i, double h, double horizon) const;
 
   // The default start: on the trot orbit at x = 0 (targets at posture), left arm and
@@ -46,7 +50,39 @@ class Cpg {
   const CpgParams& params() const { return *p_; }
 
  private:
+  friend class StanceOnsetPredictor;
+  // predictStanceOnset from s; `path` (if not null) gets the copy's states after each step
+  // up to the crossing's step, exclusive, and `n` the number of them.
+  StanceOnset predictStanceOnset(const CpgState& s, Limb i, double h, double horizon, std::vector<CpgState>* path,
+                                 long& n, double& f) const;
   const CpgParams* p_;
+};
+
+// predictStanceOnset for a CPG advanced by step(s, h): its result, bit for bit, without
+// integrating again while the CPG follows the last prediction's copy. That copy's states
+// are kept; when the state given is one of them, bitwise (same h, horizon and parameters:
+// the CPG took the same RK4 steps), the copy from it is the rest of the kept one: the same
+// crossing, the steps already taken fewer. Otherwise (parameters written, the crossing
+// passed) it integrates anew. Cost of a kept answer: a few comparisons, no RK4 step.
+class StanceOnsetPredictor {
+ public:
+  Cpg::StanceOnset predict(const Cpg& cpg, const CpgState& s, Limb i, double h, double horizon);
+  // Calls answered from the kept copy / by a new integration (for tests and benchmarks).
+  long getHits() const { return hits_; }
+  long getMisses() const { return misses_; }
+
+ private:
+  struct Entry {
+    bool valid = false;
+    CpgParams params;
+    double h = 0, horizon = 0;
+    std::vector<CpgState> path;  // the copy's states after 1 .. n steps
+    long n = 0;                  // steps before the crossing's step, from the copy's start
+    std::size_t cursor = 0;      // where the last match was (calls come in time order)
+    double f = 0, x = 0;
+  };
+  std::array<Entry, kNumLimbs> cache_{};
+  long hits_ = 0, misses_ = 0;
 };
 
 }  // namespace crawlsim

@@ -6,7 +6,7 @@
 
 namespace crawlsim {
 namespace {
-constexpr double kPredictStep = 0.002;   // s, CPG copy integrated to find stance onset
+constexpr double kPredictStep = 0.002;   // s, CPG copy's step when the context has none
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
 constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
 // m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
@@ -211,7 +211,8 @@ ArmIkResult DecisionLayer::solveReachIk(Hand h, const Eigen::Vector3d& target) c
 const Cpg::StanceOnset& DecisionLayer::stanceOnset(const Context& ctx, Hand h) const {
   const int i = static_cast<int>(h);
   if (onset_cache_t_[i] != ctx.t) {
-    onset_cache_[i] = ctx.cpg->predictStanceOnset(*ctx.cpg_state, armOf(h), kPredictStep, kPredictHorizon);
+    onset_cache_[i] = onset_predictor_.predict(*ctx.cpg, *ctx.cpg_state, armOf(h), ctx.step > 0 ? ctx.step : kPredictStep,
+                                               kPredictHorizon);
     onset_cache_t_[i] = ctx.t;
   }
   return onset_cache_[i];
@@ -220,8 +221,7 @@ const Cpg::StanceOnset& DecisionLayer::stanceOnset(const Context& ctx, Hand h) c
 DecisionLayer::ReachSupport DecisionLayer::calcReachSupport(const Context& ctx, const Mark& m, Hand h) const {
   const auto& s = *ctx.sensors;
   const Hand other = h == Hand::Left ? Hand::Right : Hand::Left;
-  const Cpg::StanceOnset next =
-      ctx.cpg->predictStanceOnset(*ctx.cpg_state, armOf(other), kPredictStep, kPredictHorizon);
+  const Cpg::StanceOnset next = stanceOnset(ctx, other);
   ReachSupport r;
   r.horizon = next.found ? next.time : stanceOnset(ctx, h).time;
   const Eigen::Vector2d v = velocity_avg_.head<2>();

@@ -57,6 +57,9 @@ class DecisionLayer {
     // The layer running the rules (set by update()): the default rules read it, never a
     // captured pointer, so a copied layer (a run's snapshot) runs its own state.
     const DecisionLayer* layer = nullptr;
+    // s, the step the CPG is advanced by (the control step): the stance-onset prediction's
+    // copy integrates at it, reusing its last integration (StanceOnsetPredictor). 0: 2 ms.
+    double step = 0;
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
@@ -162,6 +165,7 @@ class DecisionLayer {
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed
   mutable std::array<Cpg::StanceOnset, 2> onset_cache_{};
   mutable std::array<double, 2> onset_cache_t_{{-1, -1}};
+  mutable StanceOnsetPredictor onset_predictor_;
   // The marks a scan judges: within calcJudgeRadius() of the hand's predicted landing,
   // ascending (the order of a scan of all marks: ties go to the earlier mark as before).
   const std::vector<int>& findCandidates(const Context& ctx, Hand h);
