@@ -1,12 +1,14 @@
 #!/bin/sh
 # crawlsim against the MuJoCo anchor (issue 14), the 10 s crawl, at equal accuracy and at
 # equal step. Equal accuracy: each engine at its largest step whose 10 s travel is within
-# 1 % of its own 0.2 ms run (crawlsim: OURS_INTEGRATOR at OURS_STEP; MuJoCo: MJ_STEP, its
-# Euler/Newton defaults). Equal step: both at EQUAL_STEP. The script first measures that
-# accuracy (each engine at 0.2 ms and at its step, printed), then ROUNDS interleaved rounds:
-# ours, MuJoCo at equal accuracy, ours, MuJoCo at equal step, every run pinned to the same
-# core (taskset: the cores of a shared VM differ in speed by up to 1.5x from one minute to
-# the next). crawlsim runs through crawlsim_bench (the `crawlsim run` code path: scenario,
+# 1 % of its own 0.2 ms run: crawlsim in its DEFAULT configuration (the scenario's default
+# step and PhysicsOptions' default integrator: implicit-spring-damper at 5 ms; no option
+# passed), MuJoCo at MJ_STEP with its Euler/Newton defaults. Equal step: both at
+# EQUAL_STEP (crawlsim's default integrator). The script first measures that accuracy (each
+# engine at 0.2 ms and at its step, printed), then ROUNDS interleaved rounds: ours, MuJoCo
+# at equal accuracy, ours, MuJoCo at equal step, every run pinned to the same core
+# (taskset: the cores of a shared VM differ in speed by up to 1.5x from one minute to the
+# next). crawlsim runs through crawlsim_bench (the `crawlsim run` code path: scenario,
 # Runner, trajectory.csv and events.csv logging on), RTF = simulated / wall time of the run
 # loop, as the anchor's rtf. Prints every run, each round's ratios, the medians.
 # Not a test (wall-clock).
@@ -14,8 +16,8 @@
 #                                         the anchor's ./build.sh)
 # ANCHOR (default ../shared/anchors/engines), BENCH (default build/bench/crawlsim_bench),
 # SCENARIO (default scenarios/crawl.lua), CORE (default 0; "none" = no pinning),
-# OURS_INTEGRATOR (default implicit-spring-damper), OURS_STEP (default 0.005), MJ_STEP (default
-# 0.003), EQUAL_STEP (default 0.002), FINE_STEP (default 0.0002), EQUAL_INTEGRATOR (crawlsim's
+# OURS_INTEGRATOR, OURS_STEP (default empty: crawlsim's defaults), MJ_STEP (default 0.003),
+# EQUAL_STEP (default 0.002), FINE_STEP (default 0.0002), EQUAL_INTEGRATOR (crawlsim's
 # integrator at the equal step, default OURS_INTEGRATOR) override.
 set -eu
 ROUNDS=${1:-5}
@@ -23,8 +25,8 @@ ANCHOR=${ANCHOR:-$(cd "$(dirname "$0")/../.." && pwd)/shared/anchors/engines}
 BENCH=${BENCH:-build/bench/crawlsim_bench}
 SCENARIO=${SCENARIO:-scenarios/crawl.lua}
 CORE=${CORE:-0}
-OURS_INTEGRATOR=${OURS_INTEGRATOR:-implicit-spring-damper}
-OURS_STEP=${OURS_STEP:-0.005}
+OURS_INTEGRATOR=${OURS_INTEGRATOR:-}
+OURS_STEP=${OURS_STEP:-}
 MJ_STEP=${MJ_STEP:-0.003}
 EQUAL_STEP=${EQUAL_STEP:-0.002}
 EQUAL_INTEGRATOR=${EQUAL_INTEGRATOR:-$OURS_INTEGRATOR}
@@ -38,20 +40,27 @@ if [ "$CORE" != none ] && command -v taskset > /dev/null 2>&1; then pin="taskset
 
 # field NAME of a RESULT line on stdin
 field() { sed -n "s/^RESULT.* $1=\([^ ]*\).*/\1/p"; }
-# ours INTEGRATOR STEP -> RESULT line
-ours() { $pin "$BENCH" "$SCENARIO" --repeat 1 --no-overhead --no-accuracy --integrator "$1" --step "$2" --out "$TMP/ours" | grep '^RESULT'; }
+# ours INTEGRATOR STEP -> RESULT line (an empty argument: crawlsim's default)
+ours() {
+  set -- ${1:+--integrator "$1"} ${2:+--step "$2"}
+  $pin "$BENCH" "$SCENARIO" --repeat 1 --no-overhead --no-accuracy "$@" --out "$TMP/ours" | grep '^RESULT'
+}
 # mj STEP -> RESULT line
 mj() { (cd "$ANCHOR" && $pin bin/mj_crawl model/crawler.xml --dt "$1" --time 10 --repeat 1) | grep '^RESULT'; }
 pct() { awk -v a="$1" -v b="$2" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; printf "%.2f", 100 * d }'; }
 div() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 med() { sort -g "$1" | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
-echo "scenario $SCENARIO; pinned: ${pin:-no}; crawlsim $OURS_INTEGRATOR at $OURS_STEP s, MuJoCo at $MJ_STEP s; equal step $EQUAL_STEP s (crawlsim $EQUAL_INTEGRATOR)"
 echo "uptime at start: $(uptime)"
-# Accuracy: travel at the step against the 0.2 ms run of the same engine.
-of=$(ours "$OURS_INTEGRATOR" "$FINE_STEP" | field dx); oa=$(ours "$OURS_INTEGRATOR" "$OURS_STEP" | field dx)
+# Accuracy: travel at the step against the 0.2 ms run of the same engine (and integrator).
+line=$(ours "$OURS_INTEGRATOR" "$OURS_STEP")
+oa=$(echo "$line" | field dx); ostep=$(echo "$line" | field dt); ointeg=$(echo "$line" | field integrator)
+of=$(ours "$OURS_INTEGRATOR" "$FINE_STEP" | field dx)
+how="its default configuration"; [ -z "$OURS_INTEGRATOR$OURS_STEP" ] || how="given"
+echo "scenario $SCENARIO; pinned: ${pin:-no}; crawlsim $ointeg at $ostep s ($how)," \
+     "MuJoCo at $MJ_STEP s; equal step $EQUAL_STEP s (crawlsim ${EQUAL_INTEGRATOR:-$ointeg})"
 mf=$(mj "$FINE_STEP" | field dx); ma=$(mj "$MJ_STEP" | field dx)
-echo "accuracy: crawlsim travel $oa m at $OURS_STEP s vs $of m at $FINE_STEP s: $(pct "$oa" "$of") %;" \
+echo "accuracy: crawlsim travel $oa m at $ostep s vs $of m at $FINE_STEP s: $(pct "$oa" "$of") %;" \
      "MuJoCo $ma m at $MJ_STEP s vs $mf m at $FINE_STEP s: $(pct "$ma" "$mf") % (both must be <= 1 %)"
 
 i=1
