@@ -228,14 +228,16 @@ TEST(Physics, JointStopAndTorqueSaturation) {
     }
 }
 
-// Same with the default PhysicsOptions (2 ms step). The Hunt-Crossley stop adds a damping
-// k_stop d p at the saturated penetration p = 0.0667 rad; the forearm's inertia about the
-// elbow is ~0.0096 kg·m² (1 kg, COM 0.082 m out, plus the cylinder). With d = 0.5 that is
-// 10 N·m·s/rad and c h / I = 10 * 0.002 / 0.0096 = 2.1 > 2: the explicit damping term is
-// unstable and the elbow chatters against the stop. The default d = 0.2 gives 0.8.
-TEST(Physics, JointStopComesToRestWithDefaultOptions) {
+// Same with the explicit step at 2 ms (the default before issue 14). The Hunt-Crossley stop
+// adds a damping k_stop d p at the saturated penetration p = 0.0667 rad; the forearm's
+// inertia about the elbow is ~0.0096 kg·m² (1 kg, COM 0.082 m out, plus the cylinder). With
+// d = 0.5 that is 10 N·m·s/rad and c h / I = 10 * 0.002 / 0.0096 = 2.1 > 2: the explicit
+// damping term is unstable and the elbow chatters against the stop. The default d = 0.2 gives 0.8.
+TEST(Physics, JointStopComesToRestWithTheExplicitStep) {
   const RobotModel model = defaultModel();
   PhysicsOptions opt;
+  opt.integrator = Integrator::SemiExplicitEuler;
+  opt.step = 0.002;
   opt.start_clearance = 6.0;
   const ElbowStopRun r = runElbowsIntoStops(model, opt);
   const double expectL = model.joints[jointIndex(Limb::LeftArm, LimbJoint::Distal)].torque_limit / opt.stop_stiffness;
@@ -245,6 +247,24 @@ TEST(Physics, JointStopComesToRestWithDefaultOptions) {
   // Less stop damping than above: the forearm, driven at the torque limit, overshoots
   // the 0.0667 rad rest penetration to ~0.125 rad before it settles.
   EXPECT_LT(r.maxOvershootL, 0.15);
+  EXPECT_LT(r.maxL - r.minL, 1e-4) << "the elbow still moves against its stop after 0.8 s";
+  EXPECT_NEAR(r.pL, expectL, 1e-3);
+  EXPECT_LT(std::abs(r.qdotL), 1e-3);
+}
+
+// The default PhysicsOptions (implicit-spring-damper, 5 ms: the stop's damping and stiffness
+// taken at the end of the step): the elbow comes to rest on its stop at the torque limit, no
+// chatter.
+TEST(Physics, JointStopComesToRestWithDefaultOptions) {
+  const RobotModel model = defaultModel();
+  PhysicsOptions opt;
+  opt.start_clearance = 6.0;
+  const ElbowStopRun r = runElbowsIntoStops(model, opt);
+  const double expectL = model.joints[jointIndex(Limb::LeftArm, LimbJoint::Distal)].torque_limit / opt.stop_stiffness;
+  std::printf("joint stops (%s, %.0f ms): left elbow beyond max by %.6f rad (expected %.6f), last 0.2 s in "
+              "[%.5f, %.5f], max %.4f, qdot %.3f\n",
+              getIntegratorName(opt.integrator), 1e3 * opt.step, r.pL, expectL, r.minL, r.maxL, r.maxOvershootL,
+              r.qdotL);
   EXPECT_LT(r.maxL - r.minL, 1e-4) << "the elbow still moves against its stop after 0.8 s";
   EXPECT_NEAR(r.pL, expectL, 1e-3);
   EXPECT_LT(std::abs(r.qdotL), 1e-3);
@@ -268,6 +288,8 @@ EnergyRun runEnergy(bool servoSprings, double h, double afterImpact) {
   model.contact.friction = 0;
   model.contact.knee_friction = 0;  // separate coefficient of the knee pads
   PhysicsOptions opt;
+  // Semi-explicit Euler's energy behaviour (the implicit integrators damp by design).
+  opt.integrator = Integrator::SemiExplicitEuler;
   opt.step = h;
   opt.start_clearance = 0.05;
   opt.stop_dissipation = 0;
