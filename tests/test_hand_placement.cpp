@@ -92,6 +92,26 @@ TEST(HandPlacement, TwoMarksInARow) {
   EXPECT_FALSE(r.fell);
 }
 
+// The paper's hand choice: a mark that names no hand is taken by the hand closer to it
+// (DecisionLayer's default chooseHand). A mark 1 cm outside each hand's natural landing,
+// each in its own run with no hand named: taken and reached by that hand.
+TEST(HandPlacement, UnnamedMarkIsTakenByTheCloserHand) {
+  const auto left = naturalLanding(plainCrawl(), "left_arm", 4.5), right = naturalLanding(plainCrawl(), "right_arm", 5.0);
+  for (const auto& [land, side, want] : {std::tuple{left, 1.0, Hand::Left}, std::tuple{right, -1.0, Hand::Right}}) {
+    Mark m;
+    m.id = want == Hand::Left ? "near_left" : "near_right";
+    m.x = land.first, m.y = land.second + side * 0.01;  // no m.hand
+    const RunResult r = run({m}, 8.0);
+    ASSERT_EQ(r.marks.size(), 1u);
+    const Mark& got = r.marks[0];
+    ASSERT_TRUE(got.used_hand.has_value()) << got.id << ": " << got.miss;
+    EXPECT_EQ(*got.used_hand, want) << got.id;
+    EXPECT_TRUE(got.reached) << got.id << ": " << got.miss;
+    std::printf("[ measured ] %s taken by the %s hand, error %.4f m\n", got.id.c_str(),
+                *got.used_hand == Hand::Left ? "left" : "right", got.error_m.value_or(-1));
+  }
+}
+
 // Robustness: 18 marks, each in its own run, offset by -3, 0, +3 cm forward and sideways
 // from where each hand lands in the plain crawl (fifth left and right landings). At least
 // 10 must be reached within 3 cm without a fall. The marks are not tuned; the controller is.
