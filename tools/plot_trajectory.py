@@ -5,6 +5,7 @@
     plot_trajectory.py arms          CSV [CSV2] --out PNG [--labels "crawl,crawl and reach"]
     plot_trajectory.py superposition CSV --out PNG [--arm left|right] [--t0 S] [--t1 S]
     plot_trajectory.py discrete      CSV --out PNG        (a CSV with columns t,u,v,g)
+    plot_trajectory.py course        RUN_DIR --out PNG    (top view: marks, hand landings, torso path)
 
 Every subcommand takes --t0/--t1 (time window, s), --mark-times (vertical lines at those
 times, s), --title and --dpi. Exit status: 0 written; 2 bad input (missing file, missing
@@ -292,6 +293,47 @@ def cmd_discrete(args):
     finish(fig, args, f"Discrete primitive — {run_label(args.csv)}")
 
 
+def cmd_course(args):
+    """Top view of a run with marks: the torso's path, every hand landing, each mark's disc
+    (green reached, red not) with its id, from RUN_DIR's trajectory.csv and summary.json."""
+    import json
+    run = args.run_dir
+    summary_path = os.path.join(run, "summary.json")
+    try:
+        with open(summary_path) as f:
+            summary = json.load(f)
+    except OSError as e:
+        raise InputError(f"{summary_path}: {e.strerror}")
+    except ValueError as e:
+        raise InputError(f"{summary_path}: not JSON ({e})")
+    for key in ("marks", "touchdowns"):
+        if key not in summary:
+            raise InputError(f"{summary_path}: no '{key}' key")
+    d = load(os.path.join(run, "trajectory.csv"), ["torso_x", "torso_y"], args)
+    fig, ax = plt.subplots(figsize=(12, 4.5), layout="constrained")
+    ax.plot(d["torso_x"], d["torso_y"], "-", color="0.5", linewidth=1.2, label="torso")
+    for arm, color in (("left_arm", "tab:blue"), ("right_arm", "tab:orange")):
+        pts = [(td["x"], td["y"]) for td in summary["touchdowns"] if td["limb"] == arm
+               and (args.t0 is None or td["t"] >= args.t0) and (args.t1 is None or td["t"] <= args.t1)]
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", markersize=3.5, color=color,
+                    label=f"{arm.replace('_', ' ')} landings")
+    for m in summary["marks"]:
+        ok = bool(m.get("reached"))
+        ax.add_patch(plt.Circle((m["x"], m["y"]), m.get("radius", 0.03), fill=False, linewidth=1.6,
+                                color="tab:green" if ok else "tab:red"))
+        ax.annotate(m["id"], (m["x"], m["y"]), textcoords="offset points", xytext=(0, 9),
+                    ha="center", fontsize=7, color="tab:green" if ok else "tab:red")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    legend(ax)
+    reached = sum(1 for m in summary["marks"] if m.get("reached"))
+    finish(fig, args, f"Top view — {os.path.basename(os.path.normpath(run))}: "
+                      f"{reached} of {len(summary['marks'])} marks reached (green)")
+
+
 # ---------------------------------------------------------------------------- main
 
 
@@ -333,6 +375,11 @@ def build_parser():
                        help="discrete primitive u, g and v from a t,u,v,g CSV (Fig. 5)")
     s.add_argument("csv", metavar="CSV")
     s.set_defaults(func=cmd_discrete)
+
+    s = sub.add_parser("course", parents=[common],
+                       help="top view of a run's marks, hand landings and torso path")
+    s.add_argument("run_dir", metavar="RUN_DIR")
+    s.set_defaults(func=cmd_course)
     return p
 
 
