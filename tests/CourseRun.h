@@ -30,7 +30,7 @@ struct Reach {
   double t = 0;          // s, touchdown
   double max_slide = 0;  // m, from the touchdown point until the hand leaves the ground
   int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
-  double min_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
+  double max_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
 
 struct CourseRun {
@@ -79,7 +79,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       auto& reach = r.reaches[slot[h]];
       if (!s.contact[h].touching) {
         if (was_touching[h]) ++reach.contact_losses;
-        reach.min_gap_lost = std::max(reach.min_gap_lost, s.hand_position[h].z() - model().contact.hand_radius);
+        reach.max_gap_lost = std::max(reach.max_gap_lost, s.hand_position[h].z() - model().contact.hand_radius);
       }
       was_touching[h] = s.contact[h].touching;
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
