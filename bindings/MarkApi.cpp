@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <string>
 
@@ -20,11 +21,72 @@ namespace {
 // that long plus ScenarioPort::kNaturalLandingWindow, ~1 s of compute per 80 s).
 constexpr double kMaxNaturalLandingAfter = 600;
 
+// Whether the key of length len is `name` (bytes and length: a key with a NUL inside is
+// none of them).
+bool isKey(const char* key, std::size_t len, const char* name) {
+  return len == std::strlen(name) && std::memcmp(key, name, len) == 0;
+}
+
+// mark{}'s table read in one pass (issue 14: a course of 100 000 marks laid from Lua loads
+// in well under a second): true when it is the common case, every key one of the six
+// with a value of its type, x and y there, every value valid, no metatable. Then m and
+// from hold what the TableReader path reads. Anything else returns false and that path
+// reads the table again, wording the error as it always has.
+bool readMarkFast(lua_State* L, Mark& m, double& from) {
+  if (lua_getmetatable(L, 1)) {  // fields may come from __index: lua_getfield's path
+    lua_pop(L, 1);
+    return false;
+  }
+  bool hasX = false, hasY = false, ok = true;
+  lua_pushnil(L);
+  while (ok && lua_next(L, 1) != 0) {  // key at -2, value at -1
+    if (lua_type(L, -2) != LUA_TSTRING) {
+      ok = false;
+    } else {
+      std::size_t len = 0;
+      const char* k = lua_tolstring(L, -2, &len);
+      const int type = lua_type(L, -1);
+      if (type == LUA_TNUMBER) {
+        const double v = lua_tonumber(L, -1);
+        ok = std::isfinite(v);
+        if (isKey(k, len, "x")) m.x = v, hasX = true;
+        else if (isKey(k, len, "y")) m.y = v, hasY = true;
+        else if (isKey(k, len, "radius")) m.radius = v;
+        else if (isKey(k, len, "from")) from = v;
+        else ok = false;
+      } else if (type == LUA_TSTRING) {
+        const char* v = lua_tostring(L, -1);  // as std::string(lua_tostring()) reads it: up to a NUL
+        if (isKey(k, len, "id")) {
+          m.id = v;
+        } else if (isKey(k, len, "hand")) {
+          if (std::strcmp(v, "left") == 0) m.hand = Hand::Left;
+          else if (std::strcmp(v, "right") == 0) m.hand = Hand::Right;
+          else ok = v[0] == '\0';  // "" names no hand
+        } else {
+          ok = false;
+        }
+      } else {
+        ok = false;
+      }
+    }
+    lua_pop(L, ok ? 1 : 2);  // the value; on a way out the key too
+  }
+  return ok && hasX && hasY && m.radius > 0 && m.radius <= 0.5 && from >= 0;
+}
+
 // mark{ id=, x=, y=, radius=0.03, hand="left"|"right", from=0 }
 int l_mark(lua_State* L) {
   auto& a = api(L);
   if (a.inRule()) return luaL_error(L, "mark{} cannot be called inside a decision rule (use at() or on())");
   luaL_checktype(L, 1, LUA_TTABLE);
+  {
+    Mark m;
+    double from = 0;
+    if (readMarkFast(L, m, from)) {
+      a.addMark(m, from);
+      return 0;
+    }
+  }
   Mark m;
   double from = 0;
   try {

@@ -1,5 +1,6 @@
 #include "control/ArmKinematics.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace crawlsim {
@@ -70,6 +71,16 @@ Eigen::Matrix3d calcArmJacobian(const ArmGeometry& arm, const ArmAngles& q) {
   J(1, 2) = -arm.side * t.sa * dvx;
   J(2, 2) = t.sf * t.ca * dvx + t.cf * dvz;
   return J;
+}
+
+double calcArmMaxReach(const ArmGeometry& arm) {
+  const double L1 = arm.upper, L2 = arm.lower;
+  // cos over [elbow_min, elbow_max] is largest at a multiple of 2 pi inside it, else at an
+  // end (cos has its maxima only there).
+  double c = std::max(std::cos(arm.elbow_min), std::cos(arm.elbow_max));
+  if (!(arm.elbow_max - arm.elbow_min < 2 * M_PI) || std::ceil(arm.elbow_min / (2 * M_PI)) * 2 * M_PI <= arm.elbow_max)
+    c = 1.0;
+  return std::sqrt(std::max(0.0, L1 * L1 + L2 * L2 + 2 * L1 * L2 * c));
 }
 
 ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target) {

@@ -37,6 +37,14 @@ Eigen::Vector3d calcArmForwardKinematics(const ArmGeometry& arm, const ArmAngles
 // d(hand)/d(flex, abd, elbow): 3x3, analytic.
 Eigen::Matrix3d calcArmJacobian(const ArmGeometry& arm, const ArmAngles& q);
 
+// The largest shoulder-to-hand distance over every posture with the elbow in its range
+// (flexion and abduction anywhere): |FK(q) - shoulder| = sqrt(L1^2 + L2^2 + 2 L1 L2 cos e)
+// (calcArmForwardKinematics is the vector (vx, 0, vz), vx = -(L1 + L2 cos e), vz = -L2 sin e,
+// turned by two rotations, which keep its length), largest where cos e is: at the elbow
+// angle in range closest to a multiple of 2 pi. A target farther than this plus tol from the
+// shoulder is more than tol from every posture's hand (triangle inequality).
+double calcArmMaxReach(const ArmGeometry& arm);
+
 // Closed-form IK, made unique by a positive elbow angle. Never returns NaN: a target
 // out of reach or out of the joint ranges is reported with the reason.
 ArmIkResult solveArmIk(const ArmGeometry& arm, const Eigen::Vector3d& target);

@@ -29,6 +29,11 @@ constexpr double kStumbleError = 0.15;
 constexpr double kNoTouchdownGrace = 0.3;
 // Heading within 60 deg of +x (cos 60 = 0.5): the passed test may bound marks by x.
 constexpr double kMostlyAlongX = 0.5;
+// m: rounding allowance of the reach bound before the closest-posture IK (the distances
+// are ~0.3 m, computed to ~1e-16 m).
+constexpr double kReachBoundSlack = 1e-9;
+// m: rounding allowance of the bound on where a scan's candidates can lie (findCandidates).
+constexpr double kBoundSlack = 1e-6;
 constexpr double kAnchorRateTau = 0.02;  // s, low-pass of the anchored goal's rate (a few IK updates)
 }  // namespace
 
@@ -36,6 +41,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     : model_(&model), p_(params) {
   arms_[0] = calcArmGeometry(model, Hand::Left);
   arms_[1] = calcArmGeometry(model, Hand::Right);
+  max_reach_ = {calcArmMaxReach(arms_[0]), calcArmMaxReach(arms_[1])};
 
   rules_.canStartReach = [](const Context& ctx, Hand h) {
     const DecisionLayer& d = *ctx.layer;
@@ -52,11 +58,14 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
   };
   rules_.isReachable = [](const Context& ctx, const Mark& m, Hand h) {
     const DecisionLayer& d = *ctx.layer;
-    const ArmIkResult ik = d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h));
+    // Both must hold. The distance is the cheap test, so the IK is solved only for a mark
+    // within reach_distance of the landing (issue 14: a scan judges every mark within the
+    // judge radius, ~25x the area): the same answer as IK first, neither has side effects.
     const Eigen::Vector3d land = d.predictNaturalLanding(ctx, h);
     const Eigen::Vector2d bias = d.getLandingBias(ctx, h);
-    if (!ik.reachable) return false;
-    return std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= d.p_->decision.reach_distance;
+    if (!(std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= d.p_->decision.reach_distance))
+      return false;
+    return d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h)).reachable;
   };
   rules_.shouldRelease = [](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
     const DecisionLayer& d = *ctx.layer;
@@ -71,6 +80,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
 void DecisionLayer::reset() {
   tasks_ = {};
   was_stance_ = {};
+  live_witness_ = {-1, -1};
   velocity_avg_.setZero();
   for (auto& arm : landing_bias_) arm.fill(Eigen::Vector2d::Zero());
   pending_valid_ = {};
@@ -90,6 +100,7 @@ void DecisionLayer::reset() {
 int DecisionLayer::addMark(const Mark& m) {
   marks_.push_back(m);
   mark_index_.sync(marks_);  // O(1) per mark, at load: a run's first step does not build the index
+  mark_index_.buildCells();
   passed_front_.sync(marks_);
   return static_cast<int>(marks_.size()) - 1;
 }
@@ -119,24 +130,42 @@ const std::vector<int>& DecisionLayer::findCandidates(const Context& ctx, Hand h
   candidates_.clear();
   mark_index_.sync(marks_);
   if (mark_index_.size() == 0) return candidates_;
-  // The landing prediction (a CPG copy integrated to the stance onset) is the scan's main
-  // cost: skipped when no mark still to be taken is anywhere near. The landing lies
-  // within this of the hand now: the arm's span from the torso twice (now and at the
-  // onset), the torso's drift until the onset (at most kPredictHorizon ahead), the bias.
+  const int hi = static_cast<int>(h);
+  // The landing prediction (a CPG copy integrated to the stance onset) is skipped when no
+  // mark still to be taken can be a candidate. The candidates' centre, landing + bias, is
+  // torso + R FK(q) + v t + bias (predictNaturalLanding, predictTorsoPosition): R keeps
+  // lengths, |FK(q)| <= |shoulder| + upper + lower (the arm vector's length is
+  // sqrt(L1^2 + L2^2 + 2 L1 L2 cos e), calcArmMaxReach), v is velocity_avg_ and the onset
+  // time t < kPredictHorizon + the prediction's step (Cpg::predictStanceOnset: n h <
+  // horizon, the crossing inside step n + 1). So every candidate lies within this plus the
+  // judge radius of the torso's ground point (kBoundSlack: rounding).
   const ArmGeometry& a = arm(h);
-  const double span = a.shoulder.norm() + a.upper + a.lower + 0.1;  // 0.1 m: the hand sphere off the model's chain
-  const double reach = 2 * span + velocity_avg_.norm() * kPredictHorizon + getLandingBias(ctx, h).norm();
-  const Eigen::Vector3d& hand = ctx.sensors->hand_position[static_cast<int>(h)];
-  const bool anyLive = mark_index_.anyInDisc(hand.x(), hand.y(), reach + calcJudgeRadius(), [&](int i) {
+  const double predictStep = ctx.step > 0 ? ctx.step : kPredictStep;
+  const double reach = a.shoulder.norm() + a.upper + a.lower + velocity_avg_.norm() * (kPredictHorizon + predictStep) +
+                       getLandingBias(ctx, h).norm() + kBoundSlack;
+  const Eigen::Vector3d& torso = ctx.sensors->torso_position;
+  const double radius = reach + calcJudgeRadius();
+  auto live = [this](int i) {
     const Mark& m = marks_[i];
     return m.active && !m.reached && !m.passed;
-  });
+  };
+  // The live mark found in the disc at an earlier call usually still is one (the course's
+  // next mark): tried first, with the index's own test, it spares a scan of the disc.
+  const int w = live_witness_[hi];
+  bool anyLive = w >= 0 && static_cast<std::size_t>(w) < marks_.size() &&
+                 std::hypot(torso.x() - marks_[w].x, torso.y() - marks_[w].y) <= radius && live(w);
+  if (!anyLive) {  // the marks still to be passed, those left behind dropped as met
+    passed_front_.sync(marks_);
+    const int found = passed_front_.findLiveInDisc(marks_, torso.x(), torso.y(), radius);
+    anyLive = found >= 0;
+    if (anyLive) live_witness_[hi] = found;
+  }
   if (!anyLive) return candidates_;
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
   const Eigen::Vector2d centre(land.x() + bias.x(), land.y() + bias.y());
-  scan_landing_[static_cast<int>(h)] = centre;
-  scan_t_[static_cast<int>(h)] = ctx.t;
+  scan_landing_[hi] = centre;
+  scan_t_[hi] = ctx.t;
   mark_index_.queryDisc(centre.x(), centre.y(), MarkIndex::withSlack(calcJudgeRadius()), candidates_);
   return candidates_;
 }
@@ -192,7 +221,11 @@ ArmIkResult DecisionLayer::solveReachIk(Hand h, const Eigen::Vector3d& target) c
     ArmIkResult pulled = solveArmIk(a, a.shoulder + rel * (dReach / d));
     if (pulled.reachable) return pulled;
   }
-  if (p_->decision.ik_tolerance > 0) {
+  // Every posture's hand lies within the arm's maximum reach of the shoulder
+  // (calcArmMaxReach), so a target farther than that plus the tolerance is never accepted
+  // below: the search is not run (kReachBoundSlack covers the rounding of both distances).
+  if (p_->decision.ik_tolerance > 0 &&
+      d <= max_reach_[static_cast<int>(h)] + p_->decision.ik_tolerance + kReachBoundSlack) {
     // The closest posture within the ranges, from the crawl posture (the arm's usual side
     // of its workspace); accepted when the hand then lands within the tolerance.
     const Limb limb = armOf(h);

@@ -148,6 +148,7 @@ class DecisionLayer {
   const RobotModel* model_;  // a pointer, not a reference: the controller is copy-assignable (run snapshots)
   const ControllerParams* p_;
   std::array<ArmGeometry, 2> arms_;
+  std::array<double, 2> max_reach_{};  // calcArmMaxReach of each arm
   std::array<HandTask, 2> tasks_;
   std::array<bool, 2> was_stance_{};
   // Landing calibration: where natural steps landed minus where they were predicted, per
@@ -177,6 +178,7 @@ class DecisionLayer {
   std::vector<int> candidates_;
   std::array<Eigen::Vector2d, 2> scan_landing_{};  // findCandidates' landing + bias, per hand at scan_t_
   std::array<double, 2> scan_t_{{-1, -1}};
+  std::array<int, 2> live_witness_{{-1, -1}};  // findCandidates: a mark last found live near the hand, or -1
   std::vector<ReachEvent> events_;
   Rules rules_;
 };
