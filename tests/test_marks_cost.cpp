@@ -226,6 +226,60 @@ TEST(MarksCost, FarMarksLeaveTheRunAsWithoutThem) {
   EXPECT_TRUE(with.state == without.state) << "far marks changed the run";
 }
 
+// The scan's kept state (the live-mark witness, the marks dropped from the front as met)
+// is run state like the rest: a snapshot taken on a course with marks behind, near and
+// beside the path branches into identical runs, and a reset run repeats the fresh one.
+TEST(MarksCost, SnapshotOnAManyMarkCourseBranchesIntoIdenticalRuns) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> x(-1, 8), off(1.0, 2.0);
+  std::vector<Mark> marks;
+  for (int i = 0; i < 5000; ++i) {
+    Mark m;
+    m.id = "f" + std::to_string(i);
+    m.x = x(rng), m.y = 0.05 + (i % 2 == 0 ? 1 : -1) * off(rng);
+    marks.push_back(m);
+  }
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 10; ++j) {
+      Mark m;
+      m.id = "g" + std::to_string(i) + "_" + std::to_string(j);
+      m.x = 0.3 + 0.07 * i, m.y = -0.35 + 0.07 * j;
+      marks.push_back(m);
+    }
+  ControllerParams params;
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  for (const auto& m : marks) sim.controller().decision().addMark(m);
+  const SimulationSnapshot start = sim.saveState();
+  auto runTo = [&sim](double t) {
+    std::vector<std::uint64_t> out;
+    std::vector<std::string> events;
+    while (sim.getTime() < t - 1e-9) {
+      sim.step();
+      const auto& s = sim.getSensors();
+      for (int i = 0; i < 3; ++i) out.push_back(bits(s.torso_position[i]));
+      for (const double q : s.q) out.push_back(bits(q));
+      for (const auto& e : sim.controller().decision().takeEvents())
+        events.push_back(std::string(toString(e.kind)) + " " + e.mark + " " + std::to_string(bits(e.t)));
+    }
+    return std::make_pair(out, events);
+  };
+  const auto fresh = runTo(4.0);
+  const SimulationSnapshot at = sim.saveState();
+  const auto a = runTo(8.0);
+  sim.restoreState(at);
+  const auto b = runTo(8.0);
+  long missed = 0;
+  for (const auto& e : a.second) missed += e.rfind("missed ", 0) == 0;
+  EXPECT_GT(missed, 100);  // marks were passed (and dropped from the front) after the snapshot
+  EXPECT_EQ(a.second, b.second);
+  EXPECT_TRUE(a.first == b.first) << "the branches differ";
+  sim.restoreState(start);
+  const auto again = runTo(4.0);
+  EXPECT_EQ(fresh.second, again.second);
+  EXPECT_TRUE(fresh.first == again.first) << "the run from the start snapshot differs";
+}
+
 // mark{}'s one-pass reader hands every unusual table to the field checks, whose messages
 // stay as they were; a table whose fields come from a metatable is still read.
 TEST(MarksCost, MarkReaderKeepsTheFieldMessages) {
