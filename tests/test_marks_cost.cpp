@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -224,6 +225,44 @@ TEST(MarksCost, FarMarksLeaveTheRunAsWithoutThem) {
   for (const auto& e : with.events) EXPECT_NE(e.rfind("reach_start", 0), 0u) << e;
   ASSERT_EQ(with.state.size(), without.state.size());
   EXPECT_TRUE(with.state == without.state) << "far marks changed the run";
+}
+
+// The prediction skip's bound holds on a run: at every scan (a reach window of either
+// hand) the predicted landing + bias lies within calcCandidateRadius minus the judge radius
+// of the torso, so no candidate can lie beyond it; and the bound is not vacuous (within 3x).
+TEST(MarksCost, CandidateRadiusBoundsEveryScansCandidates) {
+  ControllerParams params;
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  for (int i = 0; i <= 20; ++i) {
+    Mark m;
+    m.id = "g" + std::to_string(i);
+    m.x = 0.4 + 0.15 * i, m.y = (i % 3 - 1) * 0.12;
+    sim.controller().decision().addMark(m);
+  }
+  DecisionLayer::Rules& rules = sim.controller().decision().updRules();
+  const auto canStart = rules.canStartReach;
+  long scans = 0;
+  double worst = 0, slackest = 1e9;
+  rules.canStartReach = [&](const DecisionLayer::Context& ctx, Hand h) {
+    const bool yes = canStart(ctx, h);
+    if (!yes) return yes;
+    const DecisionLayer& d = *ctx.layer;
+    const Eigen::Vector3d land = d.predictNaturalLanding(ctx, h);
+    const Eigen::Vector2d bias = d.getLandingBias(ctx, h);
+    const Eigen::Vector2d centre(land.x() + bias.x(), land.y() + bias.y());
+    const double far = (centre - ctx.sensors->torso_position.head<2>()).norm() + d.calcJudgeRadius();
+    const double bound = d.calcCandidateRadius(ctx, h);
+    EXPECT_LE(far, bound) << "t = " << ctx.t;
+    worst = std::max(worst, far / bound), slackest = std::min(slackest, bound / far);
+    ++scans;
+    return yes;
+  };
+  for (long k = 0; k < std::lround(10.0 / sim.getStepSize()); ++k) sim.step();
+  std::printf("[ measured ] %ld scans: farthest candidate reach / bound up to %.3f (bound / farthest >= %.3f)\n", scans,
+              worst, slackest);
+  EXPECT_GT(scans, 500);
+  EXPECT_LT(slackest, 3.0);
 }
 
 // The scan's kept state (the live-mark witness, the marks dropped from the front as met)

@@ -126,25 +126,30 @@ bool DecisionLayer::removeMark(const std::string& id) {
 // recorded out to well past the "never near the path" distance of 2.5 reach distances.
 double DecisionLayer::calcJudgeRadius() const { return std::max(0.6, 2.5 * p_->decision.reach_distance + 0.1); }
 
+// The candidates' centre, landing + bias, is torso + R FK(q) + v t + bias
+// (predictNaturalLanding, predictTorsoPosition): R keeps lengths, |FK(q)| <= |shoulder| +
+// upper + lower (the arm vector's length is sqrt(L1^2 + L2^2 + 2 L1 L2 cos e),
+// calcArmMaxReach), v is velocity_avg_ and the onset time t < kPredictHorizon + the
+// prediction's step (Cpg::predictStanceOnset: n h < horizon, the crossing inside step
+// n + 1). So every candidate lies within this plus the judge radius of the torso's ground
+// point (kBoundSlack: rounding).
+double DecisionLayer::calcCandidateRadius(const Context& ctx, Hand h) const {
+  const ArmGeometry& a = arm(h);
+  const double predictStep = ctx.step > 0 ? ctx.step : kPredictStep;
+  const double reach = a.shoulder.norm() + a.upper + a.lower + velocity_avg_.norm() * (kPredictHorizon + predictStep) +
+                       getLandingBias(ctx, h).norm() + kBoundSlack;
+  return reach + calcJudgeRadius();
+}
+
 const std::vector<int>& DecisionLayer::findCandidates(const Context& ctx, Hand h) {
   candidates_.clear();
   mark_index_.sync(marks_);
   if (mark_index_.size() == 0) return candidates_;
   const int hi = static_cast<int>(h);
   // The landing prediction (a CPG copy integrated to the stance onset) is skipped when no
-  // mark still to be taken can be a candidate. The candidates' centre, landing + bias, is
-  // torso + R FK(q) + v t + bias (predictNaturalLanding, predictTorsoPosition): R keeps
-  // lengths, |FK(q)| <= |shoulder| + upper + lower (the arm vector's length is
-  // sqrt(L1^2 + L2^2 + 2 L1 L2 cos e), calcArmMaxReach), v is velocity_avg_ and the onset
-  // time t < kPredictHorizon + the prediction's step (Cpg::predictStanceOnset: n h <
-  // horizon, the crossing inside step n + 1). So every candidate lies within this plus the
-  // judge radius of the torso's ground point (kBoundSlack: rounding).
-  const ArmGeometry& a = arm(h);
-  const double predictStep = ctx.step > 0 ? ctx.step : kPredictStep;
-  const double reach = a.shoulder.norm() + a.upper + a.lower + velocity_avg_.norm() * (kPredictHorizon + predictStep) +
-                       getLandingBias(ctx, h).norm() + kBoundSlack;
+  // mark still to be taken lies within calcCandidateRadius of the torso.
   const Eigen::Vector3d& torso = ctx.sensors->torso_position;
-  const double radius = reach + calcJudgeRadius();
+  const double radius = calcCandidateRadius(ctx, h);
   auto live = [this](int i) {
     const Mark& m = marks_[i];
     return m.active && !m.reached && !m.passed;

@@ -116,6 +116,11 @@ class DecisionLayer {
   const ArmGeometry& arm(Hand h) const { return arms_[static_cast<int>(h)]; }
   // solveArmIk, tolerating targets up to decision.reach_slack beyond the arm's reach.
   ArmIkResult solveReachIk(Hand h, const Eigen::Vector3d& target) const;
+  // How far from the torso's ground point a mark a scan of hand h judges can lie (a bound:
+  // the landing's farthest plus the judge radius); none within it: no prediction.
+  double calcCandidateRadius(const Context& ctx, Hand h) const;
+  // The judge radius: a scan judges the marks within it of the predicted landing + bias.
+  double calcJudgeRadius() const;
   // Calibrated landing error of natural steps at the current swing progress.
   Eigen::Vector2d getLandingBias(const Context& ctx, Hand h) const;
 
@@ -170,7 +175,6 @@ class DecisionLayer {
   // The marks a scan judges: within calcJudgeRadius() of the hand's predicted landing,
   // ascending (the order of a scan of all marks: ties go to the earlier mark as before).
   const std::vector<int>& findCandidates(const Context& ctx, Hand h);
-  double calcJudgeRadius() const;
   std::vector<Mark> marks_;
   mutable MarkIndex mark_index_;  // synced lazily with marks_ (marks() may append)
   MarkFront passed_front_;        // marks still to be passed (updatePassedMarks)
