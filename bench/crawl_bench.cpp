@@ -11,7 +11,10 @@
 //  - scripting overhead: the same run with an extra `every(0.001, function() end)` against
 //    none, interleaved, median wall time of each, ratio (issue 4 asks < 10 % slower);
 //  - accuracy: the same run (same integrator) at a 0.2 ms step (--fine-step), difference in
-//    torso travel (%; issue 14 asks <= 1 %) and in the final joint angles (max abs, rad).
+//    torso travel (%; issue 14 asks <= 1 %), in the final joint angles (max abs, rad), in
+//    where the hands land (each touchdown of the fine run against the same hand's touchdown
+//    nearest in time, within 0.25 s: max and mean distance in the ground plane, touchdowns
+//    unmatched) and in the final heading (deg).
 //
 // --integrator and --step choose the physics' step (PhysicsOptions::integrator, the
 // scenario's step otherwise); --duration the simulated time.
@@ -60,7 +63,37 @@ struct RunResult {
   double distance = 0;
   bool fell = false;
   std::array<double, kNumJoints> q{};
+  std::vector<Touchdown> touchdowns;
+  double heading_deg = 0;
 };
+
+// Where the hands land, against a reference run: each reference touchdown paired with the
+// same hand's touchdown nearest in time (a pair more than kMaxDt apart counts as unmatched).
+struct LandingDiff {
+  int matched = 0, unmatched = 0;
+  double max_m = 0, mean_m = 0;
+  double max_t = 0;  // time of the worst pair (reference touchdown)
+};
+LandingDiff compareLandings(const std::vector<Touchdown>& run, const std::vector<Touchdown>& ref) {
+  constexpr double kMaxDt = 0.25;  // s, a quarter of a gait cycle
+  LandingDiff d;
+  double sum = 0;
+  for (const Touchdown& r : ref) {
+    const Touchdown* best = nullptr;
+    for (const Touchdown& c : run)
+      if (c.limb == r.limb && (!best || std::abs(c.t - r.t) < std::abs(best->t - r.t))) best = &c;
+    if (!best || std::abs(best->t - r.t) > kMaxDt) {
+      ++d.unmatched;
+      continue;
+    }
+    const double e = std::hypot(best->x - r.x, best->y - r.y);
+    ++d.matched;
+    sum += e;
+    if (e > d.max_m) d.max_m = e, d.max_t = r.t;
+  }
+  d.mean_m = d.matched ? sum / d.matched : 0;
+  return d;
+}
 
 struct RunOptions {
   std::string scenario;
@@ -110,6 +143,8 @@ RunResult runOnce(const RunOptions& o) {
   r.distance = sim.metrics().distance();
   r.fell = sim.metrics().fell();
   r.q = sim.getSensors().q;
+  r.touchdowns = sim.metrics().touchdowns();
+  r.heading_deg = sim.metrics().headingChangeDeg();
   return r;
 }
 
@@ -141,16 +176,17 @@ void printRun(const char* label, const RunResult& r) {
 [[noreturn]] void usage(int code) {
   std::fprintf(code ? stderr : stdout,
                "usage: crawlsim_bench [SCENARIO.lua] [--repeat N] [--out DIR] [--no-overhead] [--no-accuracy]\n"
-               "                      [--integrator NAME] [--step S] [--duration S] [--fine-step S]\n"
+               "                      [--integrator NAME] [--step S] [--duration S] [--fine-step S] [--fine-integrator NAME]\n"
                "  SCENARIO     default %s/scenarios/crawl.lua\n"
                "  --repeat N   interleaved rounds of the timed runs (default 3); the median is reported\n"
                "  --out DIR    where the runs write trajectory.csv/events.csv (default a temp folder)\n"
                "  --no-overhead  skip the every(0.001) scripting-overhead runs\n"
                "  --no-accuracy  skip the accuracy run at the fine step\n"
-               "  --integrator NAME  semi-explicit-euler (default), implicit-damping, implicit-spring-damper\n"
+               "  --integrator NAME  semi-explicit-euler (default), implicit-damping, implicit-spring-damper, implicit-contact\n"
                "  --step S     physics step in s (default: the scenario's)\n"
                "  --duration S simulated time in s (default: the scenario's)\n"
-               "  --fine-step S  the accuracy run's step (default 0.0002 s)\n",
+               "  --fine-step S  the accuracy run's step (default 0.0002 s)\n"
+               "  --fine-integrator NAME  the accuracy run's integrator (default: the timed runs')\n",
                CRAWLSIM_SOURCE_DIR);
   std::exit(code);
 }
@@ -162,7 +198,7 @@ int main(int argc, char** argv) {
   int repeat = 3;
   bool overhead = true, accuracy = true;
   double step = 0, duration = 0, fineStep = 0.0002;
-  std::optional<Integrator> integrator;
+  std::optional<Integrator> integrator, fineIntegrator;
   auto positive = [&](const char* flag, const char* text) {
     char* end = nullptr;
     const double v = std::strtod(text, &end);
@@ -183,13 +219,14 @@ int main(int argc, char** argv) {
     else if (a == "--step" && i + 1 < argc) step = positive("--step", argv[++i]);
     else if (a == "--duration" && i + 1 < argc) duration = positive("--duration", argv[++i]);
     else if (a == "--fine-step" && i + 1 < argc) fineStep = positive("--fine-step", argv[++i]);
-    else if (a == "--integrator" && i + 1 < argc) {
+    else if ((a == "--integrator" || a == "--fine-integrator") && i + 1 < argc) {
       Integrator it;
       if (!parseIntegrator(argv[++i], it)) {
-        std::fprintf(stderr, "crawlsim_bench: --integrator %s: expected semi-explicit-euler, implicit-damping or implicit-spring-damper\n", argv[i]);
+        std::fprintf(stderr, "crawlsim_bench: %s %s: expected semi-explicit-euler, implicit-damping, implicit-spring-damper or implicit-contact\n",
+                     a.c_str(), argv[i]);
         return 2;
       }
-      integrator = it;
+      (a == "--integrator" ? integrator : fineIntegrator) = it;
     }
     else if (!a.empty() && a[0] != '-') scenario = a;
     else usage(2);
@@ -263,9 +300,10 @@ int main(int argc, char** argv) {
                 luaEvery - median(lua));
   }
 
-  double travelPct = 0, dqMax = 0, fineDist = 0;
+  double travelPct = 0, dqMax = 0, fineDist = 0, headingDiff = 0;
+  LandingDiff land;
   if (accuracy) {
-    RunResult fine = runOnce({scenario, out / "fine", fineStep, duration, integrator});
+    RunResult fine = runOnce({scenario, out / "fine", fineStep, duration, fineIntegrator ? fineIntegrator : integrator});
     if (!fine.ok) {
       std::fprintf(stderr, "crawlsim_bench: run with step %.4g failed: %s\n", fineStep, fine.error.c_str());
       return 3;
@@ -281,6 +319,12 @@ int main(int argc, char** argv) {
     std::printf("accuracy, step %.4g s vs %.4g s: travel %.4f vs %.4f m -> %.2f %% (%s 1 %%), final joint angles max |dq| %.4f rad (%s)\n",
                 m.step, fine.step, m.distance, fine.distance, travelPct, travelPct <= 1 ? "within" : "OUTSIDE", dqMax,
                 std::string(kJointNames[worst]).c_str());
+    land = compareLandings(m.touchdowns, fine.touchdowns);
+    headingDiff = m.heading_deg - fine.heading_deg;
+    std::printf("  landings: %d of the fine run's hand touchdowns matched (%d unmatched): max %.4f m (at t=%.2f s), mean %.4f m; "
+                "final heading %.2f vs %.2f deg (%+.2f)\n",
+                land.matched, land.unmatched, land.max_m, land.max_t, land.mean_m, m.heading_deg, fine.heading_deg,
+                headingDiff);
   }
 
   std::printf("RESULT engine=crawlsim-simbody integrator=%s dt=%g sim_s=%.3f steps=%ld repeats=%d "
@@ -289,7 +333,11 @@ int main(int argc, char** argv) {
               getIntegratorName(integrator.value_or(PhysicsOptions{}.integrator)), m.step, m.sim_s, m.steps, repeat, wall, rtf, sps, median(dyn), median(ctl), median(lua), median(lg),
               m.distance, m.fell ? "yes" : "no");
   if (overhead) std::printf(" every_ratio=%.4f", ratio);
-  if (accuracy) std::printf(" dx_fine=%.4f travel_diff_pct=%.3f dq_max_rad=%.5f", fineDist, travelPct, dqMax);
+  if (accuracy)
+    std::printf(" dx_fine=%.4f travel_diff_pct=%.3f dq_max_rad=%.5f landings_matched=%d landings_unmatched=%d "
+                "landing_max_m=%.4f landing_mean_m=%.4f heading_deg=%.2f heading_diff_deg=%.2f",
+                fineDist, travelPct, dqMax, land.matched, land.unmatched, land.max_m, land.mean_m, m.heading_deg,
+                headingDiff);
   std::printf("\n");
   return 0;
 }
