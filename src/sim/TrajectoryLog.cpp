@@ -4,6 +4,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 #include "params/ParamRegistry.h"
@@ -27,7 +29,28 @@ void appendNumber(std::string& out, double v, std::chars_format how, int precisi
     fmt::format_to(std::back_inserter(out), "{:.{}g}", v, precision);
   }
 }
-void appendFixed(std::string& out, double v, int digits) { appendNumber(out, v, std::chars_format::fixed, digits); }
+// ",<v>" as appendNumber(v, fixed, digits) writes it, for digits <= 6, without its general
+// algorithm where the answer is certain: v * 10^digits rounded to the nearest integer is
+// the correctly rounded fixed decimal of v unless the product lies within its own rounding
+// error (|p| 2^-52) of a half; those, and |p| >= 1e15, NaN and inf, go to std::to_chars.
+// A negative v (-0 too) keeps its sign even when it rounds to zero, as to_chars does.
+void appendFixed(std::string& out, double v, int digits) {
+  static constexpr double kScale[] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6};
+  const double a = std::abs(v) * kScale[digits];
+  if (!(a < 1e15)) return appendNumber(out, v, std::chars_format::fixed, digits);
+  const double whole = std::floor(a), frac = a - whole;
+  if (std::abs(frac - 0.5) <= a * 0x1p-52 + 0x1p-60) return appendNumber(out, v, std::chars_format::fixed, digits);
+  auto n = static_cast<std::uint64_t>(whole) + (frac > 0.5 ? 1 : 0);
+  char buf[32];
+  char* end = buf + sizeof buf;
+  char* p = end;
+  for (int d = 0; d < digits; ++d, n /= 10) *--p = static_cast<char>('0' + n % 10);
+  if (digits > 0) *--p = '.';
+  do *--p = static_cast<char>('0' + n % 10); while (n /= 10);
+  if (std::signbit(v)) *--p = '-';
+  *--p = ',';
+  out.append(p, end);
+}
 constexpr ContactSite kLoggedSites[] = {ContactSite::LeftHand, ContactSite::RightHand, ContactSite::LeftKnee,
                                         ContactSite::RightKnee, ContactSite::LeftFoot, ContactSite::RightFoot};
 }  // namespace
@@ -100,7 +123,21 @@ void TrajectoryLog::append(const Simulation& sim) {
     for (double v : {p.x(), p.y(), p.z()}) appendFixed(buffer_, v, 6);
   // The registry's accessor is written for writes; here it is only read.
   auto& params = const_cast<ControllerParams&>(ctl.params());
-  for (const auto& spec : paramRegistry()) appendNumber(buffer_, getParamAsNumber(spec, params), std::chars_format::general, 6);
+  // The parameters change seldom: their text is kept and written again while every value
+  // is the same, bit for bit, as when it was made.
+  const auto& registry = paramRegistry();
+  param_values_.resize(registry.size());
+  bool same = !param_text_.empty() || registry.empty();
+  for (std::size_t i = 0; i < registry.size(); ++i) {
+    const double v = getParamAsNumber(registry[i], params);
+    if (std::memcmp(&v, &param_values_[i], sizeof v) != 0) same = false;
+    param_values_[i] = v;
+  }
+  if (!same) {
+    param_text_.clear();
+    for (double v : param_values_) appendNumber(param_text_, v, std::chars_format::general, 6);
+  }
+  buffer_ += param_text_;
   buffer_ += '\n';
   if (buffer_.size() > kFlushBytes) flush();
 }

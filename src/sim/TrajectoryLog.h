@@ -37,6 +37,9 @@ class TrajectoryLog : public RunObserver {
   std::FILE* file_ = nullptr;
   std::string buffer_;
   long every_steps_ = 1;
+  // The parameters' part of the last row: their values and text (append()).
+  std::vector<double> param_values_;
+  std::string param_text_;
 };
 
 }  // namespace crawlsim
