@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "app/ScenarioSession.h"
 #include "physics/CrawlerSystemImpl.h"
@@ -249,6 +251,7 @@ struct CrawlRun {
   std::string error;
   double distance = 0;
   bool fell = true;
+  std::vector<Touchdown> touchdowns;
 };
 CrawlRun runCrawl(Integrator integrator, double step, double duration) {
   ScenarioSession session("scenarios/crawl.lua");
@@ -263,7 +266,24 @@ CrawlRun runCrawl(Integrator integrator, double step, double duration) {
   if (out.error) r.error = *out.error;
   r.distance = session.sim().metrics().distance();
   r.fell = session.sim().metrics().fell();
+  r.touchdowns = session.sim().metrics().touchdowns();
   return r;
+}
+
+// Mean distance (ground plane) from each of ref's hand touchdowns to the same hand's
+// touchdown of `run` nearest in time; `matched` counts the pairs within 0.25 s.
+double meanLandingDistance(const CrawlRun& run, const CrawlRun& ref, int& matched) {
+  double sum = 0;
+  matched = 0;
+  for (const Touchdown& r : ref.touchdowns) {
+    const Touchdown* best = nullptr;
+    for (const Touchdown& c : run.touchdowns)
+      if (c.limb == r.limb && (!best || std::abs(c.t - r.t) < std::abs(best->t - r.t))) best = &c;
+    if (!best || std::abs(best->t - r.t) > 0.25) continue;
+    ++matched;
+    sum += std::hypot(best->x - r.x, best->y - r.y);
+  }
+  return matched ? sum / matched : INFINITY;
 }
 
 constexpr double kLargeStep = 0.005;  // s: the step bench/RESULTS.md proposes for implicit-spring-damper
@@ -286,8 +306,40 @@ TEST(LinearlyImplicitEuler, CrawlAtTheLargeStepStableFor60s) {
   EXPECT_GT(r.distance, 6.0);  // ~0.27 m/s for 60 s; a robot stuck or thrown would not
 }
 
+// implicit-contact (the servos' P gain explicit) at the large step: the 10 s travel within
+// 1 % of its 0.2 ms run, 60 s stable, and the hands land closer to where the 0.2 ms run puts
+// them than implicit-spring-damper's (whose implicit P gain makes the 5 ms gait drift;
+// bench/RESULTS.md).
+TEST(LinearlyImplicitEuler, ImplicitContactAtTheLargeStepLandsCloserToAFineRun) {
+  const CrawlRun fine = runCrawl(Integrator::ImplicitContact, 0.0002, 10);
+  const CrawlRun large = runCrawl(Integrator::ImplicitContact, kLargeStep, 10);
+  const CrawlRun springDamper = runCrawl(Integrator::ImplicitSpringDamper, kLargeStep, 10);
+  ASSERT_EQ(fine.exit_code, 0) << fine.error;
+  ASSERT_EQ(large.exit_code, 0) << large.error;
+  ASSERT_EQ(springDamper.exit_code, 0) << springDamper.error;
+  EXPECT_FALSE(large.fell);
+  EXPECT_LE(std::abs(large.distance - fine.distance), 0.01 * std::abs(fine.distance))
+      << "travel " << large.distance << " m at " << kLargeStep << " s vs " << fine.distance << " m at 0.2 ms";
+  int n = 0, nSpringDamper = 0;
+  const double mine = meanLandingDistance(large, fine, n);
+  const double theirs = meanLandingDistance(springDamper, fine, nSpringDamper);
+  std::printf("[ measured ] mean landing distance from the 0.2 ms run at 5 ms: implicit-contact %.4f m (%d), "
+              "implicit-spring-damper %.4f m (%d)\n", mine, n, theirs, nSpringDamper);
+  EXPECT_GE(n, 15);  // ~21 hand touchdowns in 10 s
+  EXPECT_EQ(nSpringDamper, n);
+  EXPECT_LT(mine, theirs);
+}
+
+TEST(LinearlyImplicitEuler, ImplicitContactAtTheLargeStepStableFor60s) {
+  const CrawlRun r = runCrawl(Integrator::ImplicitContact, kLargeStep, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(r.distance, 6.0);
+}
+
 TEST(LinearlyImplicitEuler, IntegratorNames) {
-  for (Integrator i : {Integrator::SemiExplicitEuler, Integrator::ImplicitDamping, Integrator::ImplicitSpringDamper}) {
+  for (Integrator i : {Integrator::SemiExplicitEuler, Integrator::ImplicitDamping, Integrator::ImplicitSpringDamper,
+                       Integrator::ImplicitContact}) {
     Integrator back;
     ASSERT_TRUE(parseIntegrator(getIntegratorName(i), back));
     EXPECT_EQ(back, i);

@@ -60,12 +60,14 @@ CrawlerSystem::Impl::Stretch zeroStretch() {
 struct JointTorque {
   double tau = 0;
   double damping = 0, stiffness = 0;  // -dtau/du, -dtau/dq where the law is smooth
+  double servo_stiffness = 0;         // the servo's part of `stiffness` (kp while not saturated)
 };
 JointTorque calcJointTorque(const JointSpec& spec, double target, double target_rate, double q, double u,
                             double kStop, double dStop) {
   JointTorque r;
   double tau = spec.kp * (target - q) + spec.kd * (target_rate - u);
-  if (tau > -spec.torque_limit && tau < spec.torque_limit) r.damping = spec.kd, r.stiffness = spec.kp;
+  if (tau > -spec.torque_limit && tau < spec.torque_limit)
+    r.damping = spec.kd, r.stiffness = spec.kp, r.servo_stiffness = spec.kp;
   tau = std::clamp(tau, -spec.torque_limit, spec.torque_limit);
   // Hunt-Crossley stop, as Force::MobilityLinearStop defines it: -k x (1 + d qdot)
   // beyond the upper bound, -k x (1 - d qdot) below the lower, never pulling.
@@ -169,12 +171,14 @@ const char* getIntegratorName(Integrator integrator) {
     case Integrator::SemiExplicitEuler: return "semi-explicit-euler";
     case Integrator::ImplicitDamping: return "implicit-damping";
     case Integrator::ImplicitSpringDamper: return "implicit-spring-damper";
+    case Integrator::ImplicitContact: return "implicit-contact";
   }
   return "?";
 }
 
 bool parseIntegrator(const std::string& name, Integrator& out) {
-  for (Integrator i : {Integrator::SemiExplicitEuler, Integrator::ImplicitDamping, Integrator::ImplicitSpringDamper})
+  for (Integrator i : {Integrator::SemiExplicitEuler, Integrator::ImplicitDamping, Integrator::ImplicitSpringDamper,
+                       Integrator::ImplicitContact})
     if (name == getIntegratorName(i)) {
       out = i;
       return true;
@@ -324,8 +328,10 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
     const double u = getJointRate(s, n);
     const JointTorque t = calcJointTorque(model.joints[n], command.target[n], command.target_rate[n], q, u, kStop, dStop);
     applyJointTorque(s, n, t.tau, mobility);
-    // sign^2 = 1: the crawler-angle derivatives are the coordinate's.
-    jac.addMobility(jointBody(n).getFirstUIndex(s) + jointCoordinate(n), t.damping, std::max(0.0, t.stiffness));
+    // sign^2 = 1: the crawler-angle derivatives are the coordinate's. ImplicitContact
+    // leaves the servo's P gain explicit (its damping and the stop stay implicit).
+    const double k = t.stiffness - (options.integrator == Integrator::ImplicitContact ? t.servo_stiffness : 0.0);
+    jac.addMobility(jointBody(n).getFirstUIndex(s) + jointCoordinate(n), t.damping, std::max(0.0, k));
   }
   const ContactSpec& spec = model.contact;
   const Stretch& stretch = getStretch(s);
@@ -490,7 +496,7 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
       [&I](const State& st, Vector& mobility, Vector_<SpatialVec>& body, ForceJacobians& jac) {
         I.calcForces(st, mobility, body, jac);
       },
-      I.options.step, I.options.integrator == Integrator::ImplicitSpringDamper);
+      I.options.step, I.options.integrator != Integrator::ImplicitDamping);
   I.state = s;
   I.system.realize(I.state, Stage::Velocity);
 }

@@ -23,8 +23,13 @@ enum class Integrator {
   ImplicitDamping,
   // The same, their stiffness too (contact and friction springs, servo P gains, stops).
   ImplicitSpringDamper,
+  // ImplicitSpringDamper but the servos' P gains explicit (evaluated at the step's start):
+  // the implicit P gain is what makes the 4-5 ms gait drift (bench/RESULTS.md: hand
+  // landings 8 cm off a fine run at 5 ms, 2.5 cm with it explicit). Not a scenario{}
+  // choice: crawlsim_bench --integrator only.
+  ImplicitContact,
 };
-// "semi-explicit-euler", "implicit-damping", "implicit-spring-damper".
+// "semi-explicit-euler", "implicit-damping", "implicit-spring-damper", "implicit-contact".
 const char* getIntegratorName(Integrator integrator);
 // False if `name` is none of them.
 bool parseIntegrator(const std::string& name, Integrator& out);
