@@ -192,17 +192,23 @@ void LinearlyImplicitEuler::step(State& s, double t_end) {
   const double h = h_, h2 = h * h;
   const std::vector<double>& D = jac_.getDamping();
   const std::vector<double>& K = jac_.getStiffness();
-  const Vector& u = s.getU();
+  // u and the residual as plain arrays: Simbody's Vector element access is a call each.
+  const Vector& uVec = s.getU();
+  u_.resize(n);
+  for (int j = 0; j < n; ++j) u_[j] = uVec[j];
+  const double* u = u_.data();
   for (int i = 0; i < n; ++i) {
     double bi = -h * residual_[i];
-    for (int j = 0; j < n; ++j) {
-      const std::size_t ij = static_cast<std::size_t>(i) * n + j;
-      double a = A_[ij] + h * D[ij];
-      if (implicit_stiffness_) {
-        a += h2 * K[ij];
-        bi -= h2 * K[ij] * u[j];
+    double* Ai = &A_[static_cast<std::size_t>(i) * n];
+    const double* Di = &D[static_cast<std::size_t>(i) * n];
+    if (implicit_stiffness_) {
+      const double* Ki = &K[static_cast<std::size_t>(i) * n];
+      for (int j = 0; j < n; ++j) {
+        Ai[j] = Ai[j] + h * Di[j] + h2 * Ki[j];
+        bi -= h2 * Ki[j] * u[j];
       }
-      A_[ij] = a;
+    } else {
+      for (int j = 0; j < n; ++j) Ai[j] = Ai[j] + h * Di[j];
     }
     b_[i] = bi;
   }

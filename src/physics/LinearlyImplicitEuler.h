@@ -88,7 +88,7 @@ class LinearlyImplicitEuler {
   void initTopology(const SimTK::State& s);
   void calcMotions(const SimTK::State& s);
   void calcMassMatrix(const SimTK::State& s);
-  std::vector<double> A_, b_;
+  std::vector<double> A_, b_, u_;
 };
 
 // Adds uniform gravity g (ground frame) on every mobilized body at its mass centre.
