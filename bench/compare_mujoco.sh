@@ -3,7 +3,7 @@
 # equal step. Equal accuracy: each engine at its largest step whose 10 s travel is within
 # 1 % of its own 0.2 ms run: crawlsim in its DEFAULT configuration (the scenario's default
 # step and PhysicsOptions' default integrator (on main semi-explicit-euler at 2 ms; OURS_INTEGRATOR=
-# implicit-spring-damper OURS_STEP=0.005 for the large-step configuration); no option
+# implicit-contact OURS_STEP=0.005 for the large-step configuration); no option
 # passed), MuJoCo at MJ_STEP with its Euler/Newton defaults. Equal step: both at
 # EQUAL_STEP (crawlsim's default integrator). The script first measures that accuracy (each
 # engine at 0.2 ms and at its step, printed), then ROUNDS interleaved rounds: ours, MuJoCo
@@ -53,16 +53,21 @@ div() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 med() { sort -g "$1" | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
 echo "uptime at start: $(uptime)"
-# Accuracy: travel at the step against the 0.2 ms run of the same engine (and integrator).
-line=$(ours "$OURS_INTEGRATOR" "$OURS_STEP")
+# Accuracy: travel at the step against the 0.2 ms run of the same engine (and integrator);
+# for crawlsim also where the hands land (crawlsim_bench's accuracy run: each touchdown of
+# the fine run against the same hand's nearest in time) and the final heading.
+set -- ${OURS_INTEGRATOR:+--integrator "$OURS_INTEGRATOR"} ${OURS_STEP:+--step "$OURS_STEP"}
+line=$($pin "$BENCH" "$SCENARIO" --repeat 1 --no-overhead --fine-step "$FINE_STEP" "$@" --out "$TMP/ours" | grep '^RESULT')
 oa=$(echo "$line" | field dx); ostep=$(echo "$line" | field dt); ointeg=$(echo "$line" | field integrator)
-of=$(ours "$OURS_INTEGRATOR" "$FINE_STEP" | field dx)
+of=$(echo "$line" | field dx_fine)
+landings="landings max $(echo "$line" | field landing_max_m) m, mean $(echo "$line" | field landing_mean_m) m off the fine run's ($(echo "$line" | field landings_unmatched) unmatched), final heading $(echo "$line" | field heading_diff_deg) deg off"
 how="its default configuration"; [ -z "$OURS_INTEGRATOR$OURS_STEP" ] || how="given"
 echo "scenario $SCENARIO; pinned: ${pin:-no}; crawlsim $ointeg at $ostep s ($how)," \
      "MuJoCo at $MJ_STEP s; equal step $EQUAL_STEP s (crawlsim ${EQUAL_INTEGRATOR:-$ointeg})"
 mf=$(mj "$FINE_STEP" | field dx); ma=$(mj "$MJ_STEP" | field dx)
 echo "accuracy: crawlsim travel $oa m at $ostep s vs $of m at $FINE_STEP s: $(pct "$oa" "$of") %;" \
      "MuJoCo $ma m at $MJ_STEP s vs $mf m at $FINE_STEP s: $(pct "$ma" "$mf") % (both must be <= 1 %)"
+echo "crawlsim $landings"
 
 i=1
 while [ "$i" -le "$ROUNDS" ]; do

@@ -74,7 +74,7 @@ struct LandingDiff {
   double max_m = 0, mean_m = 0;
   double max_t = 0;  // time of the worst pair (reference touchdown)
 };
-LandingDiff compareLandings(const std::vector<Touchdown>& run, const std::vector<Touchdown>& ref) {
+LandingDiff compareLandings(const std::vector<Touchdown>& run, const std::vector<Touchdown>& ref, bool print) {
   constexpr double kMaxDt = 0.25;  // s, a quarter of a gait cycle
   LandingDiff d;
   double sum = 0;
@@ -87,6 +87,9 @@ LandingDiff compareLandings(const std::vector<Touchdown>& run, const std::vector
       continue;
     }
     const double e = std::hypot(best->x - r.x, best->y - r.y);
+    if (print)
+      std::printf("    %-9s t %6.3f / %6.3f s  x %7.4f / %7.4f  y %7.4f / %7.4f m  off %.4f m\n", r.limb.c_str(), best->t, r.t,
+                  best->x, r.x, best->y, r.y, e);
     ++d.matched;
     sum += e;
     if (e > d.max_m) d.max_m = e, d.max_t = r.t;
@@ -176,7 +179,7 @@ void printRun(const char* label, const RunResult& r) {
 [[noreturn]] void usage(int code) {
   std::fprintf(code ? stderr : stdout,
                "usage: crawlsim_bench [SCENARIO.lua] [--repeat N] [--out DIR] [--no-overhead] [--no-accuracy]\n"
-               "                      [--integrator NAME] [--step S] [--duration S] [--fine-step S] [--fine-integrator NAME]\n"
+               "                      [--integrator NAME] [--step S] [--duration S] [--fine-step S] [--fine-integrator NAME] [--landings]\n"
                "  SCENARIO     default %s/scenarios/crawl.lua\n"
                "  --repeat N   interleaved rounds of the timed runs (default 3); the median is reported\n"
                "  --out DIR    where the runs write trajectory.csv/events.csv (default a temp folder)\n"
@@ -186,7 +189,8 @@ void printRun(const char* label, const RunResult& r) {
                "  --step S     physics step in s (default: the scenario's)\n"
                "  --duration S simulated time in s (default: the scenario's)\n"
                "  --fine-step S  the accuracy run's step (default 0.0002 s)\n"
-               "  --fine-integrator NAME  the accuracy run's integrator (default: the timed runs')\n",
+               "  --fine-integrator NAME  the accuracy run's integrator (default: the timed runs')\n"
+               "  --landings   print each touchdown of the accuracy comparison (run / fine)\n",
                CRAWLSIM_SOURCE_DIR);
   std::exit(code);
 }
@@ -196,7 +200,7 @@ void printRun(const char* label, const RunResult& r) {
 int main(int argc, char** argv) {
   std::string scenario = std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl.lua";
   int repeat = 3;
-  bool overhead = true, accuracy = true;
+  bool overhead = true, accuracy = true, printLandings = false;
   double step = 0, duration = 0, fineStep = 0.0002;
   std::optional<Integrator> integrator, fineIntegrator;
   auto positive = [&](const char* flag, const char* text) {
@@ -216,6 +220,7 @@ int main(int argc, char** argv) {
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--no-overhead") overhead = false;
     else if (a == "--no-accuracy") accuracy = false;
+    else if (a == "--landings") printLandings = true;
     else if (a == "--step" && i + 1 < argc) step = positive("--step", argv[++i]);
     else if (a == "--duration" && i + 1 < argc) duration = positive("--duration", argv[++i]);
     else if (a == "--fine-step" && i + 1 < argc) fineStep = positive("--fine-step", argv[++i]);
@@ -319,7 +324,7 @@ int main(int argc, char** argv) {
     std::printf("accuracy, step %.4g s vs %.4g s: travel %.4f vs %.4f m -> %.2f %% (%s 1 %%), final joint angles max |dq| %.4f rad (%s)\n",
                 m.step, fine.step, m.distance, fine.distance, travelPct, travelPct <= 1 ? "within" : "OUTSIDE", dqMax,
                 std::string(kJointNames[worst]).c_str());
-    land = compareLandings(m.touchdowns, fine.touchdowns);
+    land = compareLandings(m.touchdowns, fine.touchdowns, printLandings);
     headingDiff = m.heading_deg - fine.heading_deg;
     std::printf("  landings: %d of the fine run's hand touchdowns matched (%d unmatched): max %.4f m (at t=%.2f s), mean %.4f m; "
                 "final heading %.2f vs %.2f deg (%+.2f)\n",
