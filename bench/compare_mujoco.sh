@@ -19,7 +19,9 @@
 # SCENARIO (default scenarios/crawl.lua), CORE (default 0; "none" = no pinning),
 # OURS_INTEGRATOR, OURS_STEP (default empty: crawlsim's defaults), MJ_STEP (default 0.003),
 # EQUAL_STEP (default 0.002), FINE_STEP (default 0.0002), EQUAL_INTEGRATOR (crawlsim's
-# integrator at the equal step, default OURS_INTEGRATOR) override.
+# integrator at the equal step, default OURS_INTEGRATOR) override. DURATION (default 10):
+# the simulated seconds of each timed run (the accuracy runs stay 10 s); a 10 s run takes
+# 40-150 ms of wall time, which a shared machine's noise swamps.
 set -eu
 ROUNDS=${1:-5}
 ANCHOR=${ANCHOR:-$(cd "$(dirname "$0")/../.." && pwd)/shared/anchors/engines}
@@ -32,6 +34,7 @@ MJ_STEP=${MJ_STEP:-0.003}
 EQUAL_STEP=${EQUAL_STEP:-0.002}
 EQUAL_INTEGRATOR=${EQUAL_INTEGRATOR:-$OURS_INTEGRATOR}
 FINE_STEP=${FINE_STEP:-0.0002}
+DURATION=${DURATION:-10}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 [ -x "$ANCHOR/bin/mj_crawl" ] || { echo "no $ANCHOR/bin/mj_crawl: run $ANCHOR/build.sh" >&2; exit 2; }
@@ -41,18 +44,19 @@ if [ "$CORE" != none ] && command -v taskset > /dev/null 2>&1; then pin="taskset
 
 # field NAME of a RESULT line on stdin
 field() { sed -n "s/^RESULT.* $1=\([^ ]*\).*/\1/p"; }
-# ours INTEGRATOR STEP -> RESULT line (an empty argument: crawlsim's default)
+# ours INTEGRATOR STEP [SECONDS] -> RESULT line (an empty argument: crawlsim's default)
 ours() {
-  set -- ${1:+--integrator "$1"} ${2:+--step "$2"}
+  set -- ${1:+--integrator "$1"} ${2:+--step "$2"} --duration "${3:-10}"
   $pin "$BENCH" "$SCENARIO" --repeat 1 --no-overhead --no-accuracy "$@" --out "$TMP/ours" | grep '^RESULT'
 }
-# mj STEP -> RESULT line
-mj() { (cd "$ANCHOR" && $pin bin/mj_crawl model/crawler.xml --dt "$1" --time 10 --repeat 1) | grep '^RESULT'; }
+# mj STEP [SECONDS] -> RESULT line
+mj() { (cd "$ANCHOR" && $pin bin/mj_crawl model/crawler.xml --dt "$1" --time "${2:-10}" --repeat 1) | grep '^RESULT'; }
 pct() { awk -v a="$1" -v b="$2" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; printf "%.2f", 100 * d }'; }
 div() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 med() { sort -g "$1" | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
 echo "uptime at start: $(uptime)"
+echo "timed runs: $DURATION s simulated each"
 # Accuracy: travel at the step against the 0.2 ms run of the same engine (and integrator);
 # for crawlsim also where the hands land (crawlsim_bench's accuracy run: each touchdown of
 # the fine run against the same hand's nearest in time) and the final heading.
@@ -71,10 +75,10 @@ echo "crawlsim $landings"
 
 i=1
 while [ "$i" -le "$ROUNDS" ]; do
-  oA=$(ours "$OURS_INTEGRATOR" "$OURS_STEP" | field rtf)
-  mA=$(mj "$MJ_STEP" | field rtf)
-  oS=$(ours "$EQUAL_INTEGRATOR" "$EQUAL_STEP" | field rtf)
-  mS=$(mj "$EQUAL_STEP" | field rtf)
+  oA=$(ours "$OURS_INTEGRATOR" "$OURS_STEP" "$DURATION" | field rtf)
+  mA=$(mj "$MJ_STEP" "$DURATION" | field rtf)
+  oS=$(ours "$EQUAL_INTEGRATOR" "$EQUAL_STEP" "$DURATION" | field rtf)
+  mS=$(mj "$EQUAL_STEP" "$DURATION" | field rtf)
   rA=$(div "$oA" "$mA"); rS=$(div "$oS" "$mS")
   printf 'round %d: equal accuracy ours rtf=%.2f mujoco rtf=%.2f ratio=%s | equal step ours rtf=%.2f mujoco rtf=%.2f ratio=%s\n' \
     "$i" "$oA" "$mA" "$rA" "$oS" "$mS" "$rS"
