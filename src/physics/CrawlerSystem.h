@@ -24,9 +24,9 @@ enum class Integrator {
   // The same, their stiffness too (contact and friction springs, servo P gains, stops).
   ImplicitSpringDamper,
   // ImplicitSpringDamper but the servos' P gains explicit (evaluated at the step's start):
-  // the implicit P gain is what makes the 4-5 ms gait drift (bench/RESULTS.md: hand
-  // landings 8 cm off a fine run at 5 ms, 2.5 cm with it explicit). Not a scenario{}
-  // choice: crawlsim_bench --integrator only.
+  // the implicit P gain is what makes the 4-5 ms gait drift (bench/RESULTS.md: at 5 ms the
+  // hands land 8.3 cm (mean) off the same integrator's 0.2 ms run, 1.9 cm with it explicit).
+  // Not a scenario{} choice: crawlsim_bench --integrator only.
   ImplicitContact,
 };
 // "semi-explicit-euler", "implicit-damping", "implicit-spring-damper", "implicit-contact".
