@@ -11,6 +11,7 @@ Controller::Controller(const RobotModel& model, ControllerParams* params)
       cpg_(&cpg_params_),
       decision_(model, params),
       heading_(&params->heading),
+      guide_(&params->heading),
       planner_(&params->planner) {
   reset(Cpg::trotStart(params->cpg));
 }
@@ -24,6 +25,7 @@ Controller::Controller(const Controller& o)
       discrete_(o.discrete_),
       decision_(o.decision_),
       heading_(o.heading_),
+      guide_(o.guide_),
       planner_(o.planner_),
       command_(o.command_),
       t_(o.t_),
@@ -39,6 +41,7 @@ Controller& Controller::operator=(const Controller& o) {
   discrete_ = o.discrete_;
   decision_ = o.decision_;
   heading_ = o.heading_;
+  guide_ = o.guide_;
   planner_ = o.planner_;
   command_ = o.command_;
   t_ = o.t_;
@@ -52,6 +55,7 @@ void Controller::reset(const CpgState& start) {
     for (auto& d : arm) d = DiscretePrimitive{};
   decision_.reset();
   heading_.reset();
+  guide_.reset();
   reached_out_ = false;
   planner_.reset();
   refreshCpgParams();
@@ -73,7 +77,15 @@ double Controller::calcRhythmicTarget(int n) const {
     // Heading hold: the right leg's stride longer and the left's shorter turn left.
     return posture - g.leg_scale * (1.0 + (isLeft(limb) ? -steer : steer)) * osc.x;
   }
-  if (!isArm(limb)) return posture;  // hip abduction and knee held (paper section IV)
+  if (!isArm(limb)) {
+    // Hip abduction and knee held (paper section IV), but for the heading hold's sideways
+    // stride of the legs: abducting the right hip and adducting the left through stance
+    // swings the rear to the right and turns the robot left.
+    const double steer = heading_.getSteer();
+    if (j != LimbJoint::Abd || steer == 0.0) return posture;
+    const double side = params_->heading.hip_sway * steer;
+    return posture + (isLeft(limb) ? side : -side) * osc.x;
+  }
   // Arms flex elbow and abduction at the start of swing, back to posture by its end:
   // on in swing (sigmoid of -y), fading as x travels from +mu to -mu.
   const double mu = std::max(cpg_params_.mu, 1e-6);
@@ -123,8 +135,13 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   // The heading is held once a reach has disturbed it (or always, heading.hold): before
   // the first reach the run is the plain crawl, so natural landings measured on a plain
   // crawl stay where a mark laid on them expects the hand. (Held from t = 0 whenever the
-  // run had marks, a cpg.mu = 0.38 mark laid on that crawl's own landing was never reached.)
-  heading_.update(yaw, h, params_->heading.hold || reached_out_);
+  // run had marks, a cpg.mu = 0.38 mark laid on that crawl's own landing was never reached;
+  // following a course from t = 0 took 47 of 240 marks on 30 seeded courses, from the first
+  // reach 95.)
+  std::array<bool, 2> reaching{};
+  for (int hi = 0; hi < 2; ++hi)
+    reaching[hi] = decision_.getTask(static_cast<Hand>(hi)).phase != DecisionLayer::TaskPhase::Idle;
+  heading_.update(yaw, h, params_->heading.hold || reached_out_, guide_.update(sensors, decision_, reaching));
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   ctx.step = h;
   for (int hi = 0; hi < 2; ++hi)

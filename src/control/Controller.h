@@ -3,6 +3,7 @@
 // section II). Advanced in lock-step with the physics, one call per physics step.
 #include <array>
 
+#include "control/CourseGuide.h"
 #include "control/Cpg.h"
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
@@ -39,6 +40,7 @@ class Controller {
     return discrete_[static_cast<int>(h)][static_cast<int>(j)];
   }
   const HeadingControl& heading() const { return heading_; }
+  const CourseGuide& guide() const { return guide_; }
   const StepPlanner& planner() const { return planner_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }
@@ -58,6 +60,7 @@ class Controller {
   std::array<std::array<DiscretePrimitive, kJointsPerLimb>, 2> discrete_{};
   DecisionLayer decision_;
   HeadingControl heading_;
+  CourseGuide guide_;
   StepPlanner planner_;
   JointCommand command_{};
   double t_ = 0;

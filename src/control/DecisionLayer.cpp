@@ -110,6 +110,11 @@ int DecisionLayer::findMark(const std::string& id) const {
   return mark_index_.findId(id);
 }
 
+void DecisionLayer::findMarksNear(double x, double y, double r, std::vector<int>& out) const {
+  mark_index_.sync(marks_);
+  mark_index_.queryDisc(x, y, MarkIndex::withSlack(r), out);
+}
+
 bool DecisionLayer::removeMark(const std::string& id) {
   const int i = findMark(id);
   if (i < 0) return false;

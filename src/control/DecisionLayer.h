@@ -71,6 +71,10 @@ class DecisionLayer {
   const std::vector<Mark>& marks() const { return marks_; }
   // Index in marks() of the mark with this id, -1 if none; O(1) (MarkIndex).
   int findMark(const std::string& id) const;
+  // Appends to `out`, ascending, the indices in marks() of the marks within r of (x, y),
+  // from the spatial index: what a layer looking at marks near the robot reads (a course's
+  // far marks cost it nothing).
+  void findMarksNear(double x, double y, double r, std::vector<int>& out) const;
 
   // Runs the rules after the primitives advanced by dt to ctx.t.
   void update(const Context& ctx, double dt);

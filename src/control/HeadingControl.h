@@ -6,6 +6,7 @@
 // Header-only (no build-file change).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "control/Parameters.h"
 
@@ -19,8 +20,9 @@ class HeadingControl {
   // heading.target is relative to.
   void reset();
   // Advances by dt with the torso's current yaw (rad). engaged = false keeps steer at 0
-  // exactly (the measured heading is still filtered).
-  void update(double yaw, double dt, bool engaged);
+  // exactly (the measured heading is still filtered). course_yaw: a world yaw to steer to
+  // instead of heading.target (the course guide's).
+  void update(double yaw, double dt, bool engaged, std::optional<double> course_yaw = std::nullopt);
 
   // Fraction added to the right hip's flexion amplitude and taken off the left's
   // (> 0 turns left). Exactly 0 while not engaged.
@@ -40,7 +42,7 @@ inline void HeadingControl::reset() {
   started_ = false;
 }
 
-inline void HeadingControl::update(double yaw, double dt, bool engaged) {
+inline void HeadingControl::update(double yaw, double dt, bool engaged, std::optional<double> course_yaw) {
   if (!started_) yaw0_ = yaw, started_ = true;
   // Unwrap against the last reading: a heading can turn past +-180 deg.
   double rel = yaw - yaw0_;
@@ -53,7 +55,7 @@ inline void HeadingControl::update(double yaw, double dt, bool engaged) {
     steer_ = 0;
     return;
   }
-  const double target = p_->target * M_PI / 180.0;
+  const double target = course_yaw ? *course_yaw - yaw0_ : p_->target * M_PI / 180.0;
   double err = target - yaw_filt_;
   err -= 2 * M_PI * std::round(err / (2 * M_PI));
   const double want = std::clamp(p_->gain * err, -p_->max_steer, p_->max_steer);

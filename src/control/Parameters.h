@@ -105,15 +105,28 @@ struct HeadingParams {
   double max_steer = 0.3;      // bound on the stride asymmetry (fraction of the amplitude)
   double max_steer_rate = 1.0; // 1/s: how fast the asymmetry may change
   double filter_time = 0.5;    // s: low-pass of the measured heading (half a gait cycle)
+  // On: while marks lie ahead, the target is the yaw toward the course they lay out
+  // (control/CourseGuide.h); heading.target holds when none does. Off by default: on
+  // two_marks.lua (marks 3 cm outward of two natural landings) steering to each mark's line
+  // weaved the torso and the second hand left its mark 0.004 s before the touch time.
+  bool follow_marks = false;
+  double lookahead = 0.6;      // m ahead of the torso the guide aims at
+  // rad of hip abduction stride per unit of steer. The flexion asymmetry alone turned the
+  // crawl ~1 deg/s at the full steer (0.3): 8 deg to -3 deg in 11 s; with 0.5 rad of sway
+  // per unit it turned ~8 deg/s (5 deg to -82 deg in 11 s; heading.hold, target -90).
+  double hip_sway = 0.5;
 };
 
 // Gait adaptation before a mark (control/StepPlanner.h).
 struct PlannerParams {
   // On: shorten the strides before a mark so a natural landing meets it. Off by default:
-  // on single_mark.lua it took the mark one step later than the plain gait would have.
+  // on single_mark.lua it took the mark one step later than the plain gait would have, and
+  // on, HandPlacement.RobustToMarkOffsets fell from 15 to 9 of 18 (marks 3 cm ahead of a
+  // natural landing were planned a stride later, off by 7 cm). On a course of marks laid
+  // ahead it helps (scenarios/stepping_stones.lua turns it on with heading.follow_marks).
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
-  double min_scale = 0.6;    // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
+  double min_scale = 0.75;   // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double back_reach = 0.06;     // m the reach may take a mark behind a natural landing
   double aim_behind = 0.02;     // m beyond the mark the planned landing is aimed at

@@ -92,6 +92,9 @@ class StepPlanner {
   static constexpr double kBaseStride = 0.285;  // m at mu = 0.3 (measured on the crawl)
   // m: a mark up to this far behind the torso may still be ahead of a hand.
   static constexpr double kBehindTorso = 0.3;
+  // m: a mark farther than this to the side of the torso's axis is beside the path, no
+  // hand's to plan for (the hands land ~0.15 m to each side and reach ~0.05 m more).
+  static constexpr double kAcrossTorso = 0.4;
   // Stance onsets of a hand before its strides are planned on: the crawl's first two
   // strides (0.17 m, then -0.04 m) are the start from rest, not its stride.
   static constexpr int kSettledOnsets = 3;
@@ -108,14 +111,20 @@ class StepPlanner {
     auto& marks = d.marks();
     const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
     order_.clear();
-    for (std::size_t i = 0; i < marks.size(); ++i) {
-      const Mark& m = marks[i];
+    // Only marks within the horizon (or kBehindTorso behind) can be planned for: the index's
+    // disc around the torso, so a long course costs a stance onset what a short one does.
+    near_.clear();
+    d.findMarksNear(s.torso_position.x(), s.torso_position.y(), std::max(p_->horizon, kBehindTorso), near_);
+    for (const int i : near_) {
+      const Mark& m = marks[static_cast<std::size_t>(i)];
       if (!m.active || m.reached || m.passed || m.reach_start_s) continue;
-      if (d.getTask(Hand::Left).mark == static_cast<int>(i) || d.getTask(Hand::Right).mark == static_cast<int>(i))
+      if (d.getTask(Hand::Left).mark == i || d.getTask(Hand::Right).mark == i)
         continue;
-      const double ahead = fwd.dot(Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>());
+      const Eigen::Vector2d rel = Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>();
+      const double ahead = fwd.dot(rel);
       if (ahead < -kBehindTorso || ahead > p_->horizon) continue;
-      order_.push_back({ahead, static_cast<int>(i)});
+      if (std::abs(fwd.x() * rel.y() - fwd.y() * rel.x()) > kAcrossTorso) continue;
+      order_.push_back({ahead, i});
     }
     std::sort(order_.begin(), order_.end());
     const double S = stride();
@@ -136,6 +145,9 @@ class StepPlanner {
       // The landing this hand now swings to is decided: leave this mark to the reach.
       if (n == 1 && swinging) continue;
       plan_.mark = mi, plan_.hand = h, plan_.steps = n;
+      // The unchanged stride already lands within the reach of it: the rhythm is left alone
+      // (shortening it anyway moved marks laid on natural landings off them).
+      if (n * S <= D + p_->back_reach) return plan_.target_scale = 1.0;
       plan_.target_scale = std::clamp((D + p_->aim_behind) / (n * S), p_->min_scale, 1.0);
       return plan_.target_scale;
     }
@@ -161,6 +173,7 @@ class StepPlanner {
   std::array<double, 2> scale_sum_{}, scale_time_{};  // integral of the factor, and time, since each hand's last landing
   double want_ = 1.0;
   std::vector<std::pair<double, int>> order_;  // (distance ahead of the torso, mark), scratch
+  std::vector<int> near_;                      // marks near the torso, scratch
 };
 
 }  // namespace crawlsim

@@ -1,0 +1,122 @@
+#pragma once
+// Follows a course of marks (issue 12): the heading hold alone keeps the torso's yaw but not
+// its path. On the ten seeded courses the torso crabbed sideways at a held heading of
+// 0-8 deg and the left hand's landings drifted from y = 0.16 to 0.33 m over 15 s, so marks
+// laid within 6 cm of the track ended 10-17 cm beside it. The guide gives the heading hold
+// a target instead: the yaw toward a point on the line the torso must follow for each mark
+// ahead to lie on its hand's natural track (pure pursuit), the mark shifted across by that
+// hand's measured lateral offset from the torso's axis at touchdown.
+// Header-only, a free-standing layer: it reads the marks and the sensors, writes nothing.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "control/DecisionLayer.h"
+#include "control/Mark.h"
+#include "control/Parameters.h"
+#include "model/RobotSensors.h"
+
+namespace crawlsim {
+
+class CourseGuide {
+ public:
+  explicit CourseGuide(const HeadingParams* p) : p_(p) {}
+
+  void reset() {
+    lateral_ = {kNoOffset, kNoOffset};
+    was_touching_ = {};
+  }
+
+  // World yaw (rad) toward the look-ahead point of the marks still to take, or none when
+  // no such mark lies ahead of the torso (or heading.follow_marks is off). reaching[h]: hand
+  // h's arm carries a reach (its landing is not the natural one and is not averaged).
+  std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching) {
+    const Eigen::Vector2d torso = s.torso_position.head<2>();
+    const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+    const Eigen::Vector2d left(-fwd.y(), fwd.x());
+    for (int hi = 0; hi < 2; ++hi) {
+      const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
+      if (touching && !was_touching_[hi] && !reaching[hi]) {
+        const double off = left.dot(s.contact[hi].point.head<2>() - torso);
+        // A running mean over the last few landings (the first one sets it).
+        lateral_[hi] = lateral_[hi] == kNoOffset ? off : lateral_[hi] + kOffsetWeight * (off - lateral_[hi]);
+      }
+      was_touching_[hi] = touching;
+    }
+    if (!p_->follow_marks) return std::nullopt;
+    // The torso-line point of each mark, the nearest first; the course is the polyline
+    // through them. Marks already taken or passed stay on it while less than kBehind behind
+    // the torso, so the line does not jump when the mark being reached drops out.
+    points_.clear();
+    bool pending = false;
+    // The marks near the torso only (the index's disc): beyond 3 look-ahead distances a mark
+    // cannot be the one aimed at unless the course has a gap that long, where the last
+    // leg carried on stands in for it.
+    near_.clear();
+    d.findMarksNear(torso.x(), torso.y(), std::max(kBehind, 3 * p_->lookahead), near_);
+    for (const int i : near_) {
+      const Mark& m = d.marks()[static_cast<std::size_t>(i)];
+      const Eigen::Vector2d at(m.x, m.y);
+      const double ahead = fwd.dot(at - torso);
+      if (ahead < -kBehind) continue;
+      const bool open = m.active && !m.reached && !m.passed;
+      if (!m.active && !m.reached && !m.passed) continue;  // removed: not on the course
+      pending = pending || (open && ahead > 0);
+      const Hand h = m.used_hand     ? *m.used_hand
+                     : m.hand        ? *m.hand
+                     : m.planned_hand ? *m.planned_hand
+                     : left.dot(at - torso) >= 0 ? Hand::Left : Hand::Right;
+      const int hi = static_cast<int>(h);
+      const double off = lateral_[hi] != kNoOffset ? lateral_[hi] : (hi == 0 ? 1.0 : -1.0) * kDefaultOffset;
+      points_.push_back({ahead, at - off * left});
+    }
+    if (!pending) return std::nullopt;
+    std::sort(points_.begin(), points_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    // Pure pursuit: the point of the polyline the look-ahead distance ahead (interpolated, so
+    // the target moves smoothly as marks come into range; a mark's own point would swing
+    // the heading by its whole lateral offset as it came level). Before the first point
+    // the first point itself; past the last, its last leg carried on.
+    const double L = p_->lookahead;
+    Eigen::Vector2d aim;
+    auto it = std::find_if(points_.begin(), points_.end(), [&](const auto& p) { return p.first >= L; });
+    if (it == points_.begin()) {
+      aim = it->second;
+    } else if (it != points_.end()) {
+      const auto& [a0, p0] = *(it - 1);
+      const auto& [a1, p1] = *it;
+      aim = p0 + (p1 - p0) * ((L - a0) / std::max(a1 - a0, 1e-9));
+    } else {
+      const Eigen::Vector2d last = points_.back().second;
+      const Eigen::Vector2d from = points_.size() > 1 ? points_[points_.size() - 2].second : torso;
+      const Eigen::Vector2d leg = last - from;
+      const Eigen::Vector2d dir = leg.norm() > 1e-6 ? Eigen::Vector2d(leg.normalized()) : fwd;
+      aim = last + (L - points_.back().first) * dir;
+    }
+    const Eigen::Vector2d to = aim - torso;
+    aim_ = aim;
+    return std::atan2(to.y(), to.x());
+  }
+
+  // The point aimed at by the last update that returned a yaw.
+  const Eigen::Vector2d& getAim() const { return aim_; }
+  // The hand's mean lateral offset from the torso's axis at touchdown (m, > 0 left).
+  double getLateralOffset(Hand h) const { return lateral_[static_cast<int>(h)]; }
+
+ private:
+  static constexpr double kNoOffset = 1e9;
+  // m: a hand's offset before its first landing (the crawl's hands land ~0.15 m to each side).
+  static constexpr double kDefaultOffset = 0.15;
+  static constexpr double kOffsetWeight = 0.3;
+  static constexpr double kBehind = 1.0;  // m behind the torso a taken mark still shapes the course
+
+  const HeadingParams* p_;
+  std::array<double, 2> lateral_{{kNoOffset, kNoOffset}};
+  std::array<bool, 2> was_touching_{};
+  Eigen::Vector2d aim_ = Eigen::Vector2d::Zero();
+  std::vector<int> near_;  // marks near the torso, scratch
+  std::vector<std::pair<double, Eigen::Vector2d>> points_;  // (distance ahead, torso-line point), scratch
+};
+
+}  // namespace crawlsim
