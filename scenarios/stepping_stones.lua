@@ -6,6 +6,10 @@ local helpers = require "helpers"   -- scenarios/lib/helpers.lua
 
 scenario{ name = "stepping_stones", duration = 20.0, seed = 1 }
 local stones = helpers.course{ seed = 1 }
+-- Along a course: the planner shortens the strides before each stone, and the heading
+-- follows the line the stones lay out (both off by default; README, "Courses").
+planner.enabled = true
+heading.follow_marks = true
 
 local reached = 0
 on("reached", function() reached = reached + 1 end)

@@ -40,6 +40,15 @@ struct CourseRun {
   bool fell = false;
 };
 
+// A course's configuration: the step planner on and the heading following the marks
+// (both off by default), as scenarios/stepping_stones.lua sets them.
+inline ControllerParams courseParams() {
+  ControllerParams p;
+  p.planner.enabled = true;
+  p.heading.follow_marks = true;
+  return p;
+}
+
 inline CourseRun run(const std::vector<Mark>& marks, double seconds, const ControllerParams& given = {}) {
   ControllerParams params = given;
   Simulation sim(model(), &params, PhysicsOptions{});

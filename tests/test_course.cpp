@@ -93,5 +93,64 @@ TEST(Course, SeedsLayIndependentCourses) {
   EXPECT_GE(hi - lo, 0.06);
 }
 
+
+// The steering mechanism (heading.hip_sway): at the full steer (heading.hold, a target 90 deg
+// to the right) the legs' sideways sway turns the crawl at least twice as fast as their
+// flexion asymmetry alone (the mechanism before; measured ~1 deg/s, too weak to bring the
+// heading back after a reach turned it by 10-25 deg).
+TEST(Course, HipSwayTurnsTheCrawlFasterThanTheStrideAsymmetryAlone) {
+  auto turnOver10s = [](double sway) {
+    ControllerParams p;
+    p.heading.hold = true, p.heading.target = -90, p.heading.hip_sway = sway;
+    const CourseRun r = run({}, 12.0, p);
+    auto at = [&](double t) {
+      std::size_t i = 0;
+      while (i + 1 < r.t.size() && r.t[i] < t) ++i;
+      return r.yaw[i] * 180 / M_PI;
+    };
+    EXPECT_FALSE(r.fell) << sway;
+    return at(12.0) - at(2.0);
+  };
+  const double strideOnly = turnOver10s(0.0), withSway = turnOver10s(ControllerParams{}.heading.hip_sway);
+  std::printf("[ measured ] turned from 2 s to 12 s at the full steer: %.1f deg with the flexion asymmetry alone, %.1f deg with the hip sway\n",
+              strideOnly, withSway);
+  EXPECT_LT(withSway, 0.0) << "turns right, as steered";
+  EXPECT_LE(withSway, 2.0 * std::min(strideOnly, 0.0));
+}
+
+// A course that bends is followed by turning (heading.follow_marks): 8 marks for alternating
+// hands on the hands' tracks around a centre line that turns 30 deg left over 3.4 m. At the
+// end the heading is within 15 deg of the course's (issue 12's course bar); with the planner
+// alone (no guide) the heading hold brings the crawl back to its start heading instead.
+TEST(Course, ABendingCourseIsFollowedByTurning) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  const double centre = 0.5 * (leftY + rightY), turn = 30 * M_PI / 180, length = 3.4, spacing = 0.42;
+  std::vector<Mark> marks;
+  for (int i = 0; i < 8; ++i) {
+    const double sArc = spacing * i, a = turn * sArc / length, radius = length / turn;
+    const Eigen::Vector2d c(startX + radius * std::sin(a), centre + radius * (1 - std::cos(a)));
+    const Eigen::Vector2d left(-std::sin(a), std::cos(a));
+    Mark m;
+    m.id = "bend" + std::to_string(i + 1);
+    m.hand = i % 2 == 0 ? Hand::Left : Hand::Right;
+    const Eigen::Vector2d at = c + left * ((m.hand == Hand::Left ? leftY : rightY) - centre);
+    m.x = at.x(), m.y = at.y();
+    marks.push_back(m);
+  }
+  const CourseRun followed = run(marks, 25.0, courseParams());
+  ControllerParams plannerOnly = courseParams();
+  plannerOnly.heading.follow_marks = false;
+  const CourseRun straight = run(marks, 25.0, plannerOnly);
+  const double endFollowed = followed.yaw.back() * 180 / M_PI, endStraight = straight.yaw.back() * 180 / M_PI;
+  int reached = 0;
+  for (const auto& m : followed.marks) reached += m.reached;
+  std::printf("[ measured ] final heading %.1f deg following the course (%d of 8 reached), %.1f deg without the guide; the course ends at 30 deg\n",
+              endFollowed, reached, endStraight);
+  EXPECT_FALSE(followed.fell);
+  EXPECT_LE(std::abs(endFollowed - 30.0), 15.0);
+  EXPECT_GT(std::abs(endStraight - 30.0), 15.0) << "the premise: without the guide the crawl does not turn with the course";
+}
+
 }  // namespace
 }  // namespace crawlsim

@@ -27,10 +27,12 @@ class CourseGuide {
   void reset() {
     lateral_ = {kNoOffset, kNoOffset};
     was_touching_ = {};
+    end_yaw_.reset();
   }
 
-  // World yaw (rad) toward the look-ahead point of the marks still to take, or none when
-  // no such mark lies ahead of the torso (or heading.follow_marks is off). reaching[h]: hand
+  // World yaw (rad) toward the look-ahead point of the marks still to take; once none lies
+  // ahead, the direction of the course's last leg; none before a course was seen (or with
+  // heading.follow_marks off). reaching[h]: hand
   // h's arm carries a reach (its landing is not the natural one and is not averaged).
   std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
@@ -72,7 +74,9 @@ class CourseGuide {
       const double off = lateral_[hi] != kNoOffset ? lateral_[hi] : (hi == 0 ? 1.0 : -1.0) * kDefaultOffset;
       points_.push_back({ahead, at - off * left});
     }
-    if (!pending) return std::nullopt;
+    // Past the course's end the heading holds the direction its last marks in view ran in (a
+    // bent course ends turned; heading.target, relative to the start, would turn it back).
+    if (!pending) return end_yaw_;
     std::sort(points_.begin(), points_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     // Pure pursuit: the point of the polyline the look-ahead distance ahead (interpolated, so
     // the target moves smoothly as marks come into range; a mark's own point would swing
@@ -96,6 +100,14 @@ class CourseGuide {
     }
     const Eigen::Vector2d to = aim - torso;
     aim_ = aim;
+    if (points_.size() > 1) {
+      // From the first point in view: the marks' own zig-zag (up to 6 cm either side over
+      // 0.3-0.55 m) would tilt a single leg by up to ~20 deg.
+      const Eigen::Vector2d leg = points_.back().second - points_.front().second;
+      end_yaw_ = std::atan2(leg.y(), leg.x());
+    } else {
+      end_yaw_ = std::atan2(fwd.y(), fwd.x());
+    }
     return std::atan2(to.y(), to.x());
   }
 
@@ -115,6 +127,7 @@ class CourseGuide {
   std::array<double, 2> lateral_{{kNoOffset, kNoOffset}};
   std::array<bool, 2> was_touching_{};
   Eigen::Vector2d aim_ = Eigen::Vector2d::Zero();
+  std::optional<double> end_yaw_;  // direction of the course's end, once one was seen
   std::vector<int> near_;  // marks near the torso, scratch
   std::vector<std::pair<double, Eigen::Vector2d>> points_;  // (distance ahead, torso-line point), scratch
 };

@@ -126,7 +126,10 @@ struct PlannerParams {
   // ahead it helps (scenarios/stepping_stones.lua turns it on with heading.follow_marks).
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
-  double min_scale = 0.75;   // lowest factor on cpg.mu (0.6 x 0.3 rad: stride ~0.17 m, measured)
+  // Lowest factor on cpg.mu (x 0.3 rad: stride ~0.21 m). On 30 seeded courses (seeds 11-40,
+  // with heading.follow_marks) 0.65 reached 92 of 240 marks, 0.75 100, 0.85 fewer (22 of
+  // 80 on seeds 1-10 against 30).
+  double min_scale = 0.75;
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double back_reach = 0.06;     // m the reach may take a mark behind a natural landing
   double aim_behind = 0.02;     // m beyond the mark the planned landing is aimed at

@@ -1,13 +1,11 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): issue 12's bars for hand
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
-// into the generator, decision.rest_gap 3 mm; a reach's slide from touchdown until its
-// arm's swing begins):
-//   defaults (planner off):                                      20 of 80 reached, 1 of 31 reaches held within 1 cm, no fall
-//   planner.enabled = true:                                      20 of 80, 1 of 36 (11 of 80 before its stride fix)
-//   decision.anchor_stance = true, anchor_nominal = false:       15 of 80, 4 of 19
-//   both (before the planner's stride fix):                       8 of 80, 0 of 14, 2 of 10 fell
-// (bar: 72 of 80, 95 % held). The single-reach bar is met and built: tests/test_course.cpp.
+// into the generator; a reach's slide from touchdown until its arm's swing begins):
+//   courseParams() (planner on, heading.follow_marks on):  29 of 80 reached, 0 of 47 reaches held within 1 cm, no fall, final headings within 4.2 deg
+//   defaults (planner and guide off, hip sway on):         20 of 80, 1 of 35, no fall, within 2.0 deg
+//   before the hip sway and the guide (d3c68c6):           20 of 80, 1 of 31, no fall, within 14.9 deg
+// (bar: 72 of 80, 95 % held, 15 deg). The single-reach bar is met and built: tests/test_course.cpp.
 // Move this test to tests/ once the controller reaches the bars; never lower them.
 #include <gtest/gtest.h>
 
@@ -29,7 +27,7 @@ TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   const auto [leftY, rightY] = naturalTrack(&startX);
   int reached = 0, total = 0, held = 0, reaches = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
-    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0);
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     int ok = 0;
     for (const auto& m : r.marks)
       if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
