@@ -1,8 +1,10 @@
 // Issue 12's bar after a single reach, which this revision meets: the heading back within
 // 3 deg of the plain crawl's within 3 cycles and the speed over the next 5 s at least 0.9
-// of it. (The course bars are in tests/pending/test_course.cpp: not reached yet.)
+// of it. (The course bars are in tests/pending/test_course.cpp: not reached yet; the parts
+// of them met are built below.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -150,6 +152,24 @@ TEST(Course, ABendingCourseIsFollowedByTurning) {
   EXPECT_FALSE(followed.fell);
   EXPECT_LE(std::abs(endFollowed - 30.0), 15.0);
   EXPECT_GT(std::abs(endStraight - 30.0), 15.0) << "the premise: without the guide the crawl does not turn with the course";
+}
+
+
+// Two parts of issue 12's course bar, which the course configuration meets: on the 10 seeded
+// courses of 8 marks (tests/pending/test_course.cpp has the whole bar, with >= 90 % reached,
+// not met) no fall, and every final heading within 15 deg of the course's (+x).
+TEST(Course, TenSeededCoursesWithoutAFallAndTheHeadingHeld) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  double worst = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
+    EXPECT_FALSE(r.fell) << "seed " << seed;
+    const double yaw = std::abs(r.yaw.back()) * 180 / M_PI;
+    EXPECT_LE(yaw, 15.0) << "seed " << seed;
+    worst = std::max(worst, yaw);
+  }
+  std::printf("[ measured ] worst final heading over the 10 courses: %.1f deg off the course's\n", worst);
 }
 
 }  // namespace
