@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "support/Bits.h"
 #include "ModelLoader.h"
 #include "sim/Simulation.h"
 #include "support/PlainCrawl.h"
@@ -26,11 +27,6 @@ const RobotModel& defaultModel() {
   return m;
 }
 
-std::uint64_t bits(double d) {
-  std::uint64_t b;
-  std::memcpy(&b, &d, sizeof b);
-  return b;
-}
 
 long stepsFor(const Simulation& sim, double seconds) { return std::lround(seconds / sim.getStepSize()); }
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "support/Bits.h"
 #include "control/DiscretePrimitive.h"
 
 using crawlsim::advanceDiscrete;
@@ -46,11 +47,6 @@ const std::vector<Case> kCases = {
     {0.0, 0.0, 0.1, 20.0},   {0.0, 0.0, -0.2, 20.0}, {0.3, -1.5, 0.1, 20.0},
     {-0.4, 2.0, 0.5, 5.0},   {0.2, 0.0, 0.0, 40.0},  {1.0, 3.0, -1.0, 12.5}};
 
-std::uint64_t bits(double d) {
-  std::uint64_t b;
-  std::memcpy(&b, &d, sizeof b);
-  return b;
-}
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "support/Bits.h"
 #include "ModelLoader.h"
 #include "control/ArmKinematics.h"
 #include "control/DecisionLayer.h"
@@ -29,11 +30,6 @@ const RobotModel& model() {
   return m;
 }
 
-std::uint64_t bits(double d) {
-  std::uint64_t b;
-  std::memcpy(&b, &d, sizeof b);
-  return b;
-}
 
 // DecisionLayer::solveReachIk as it was before the reach bound: the closest-posture search
 // for every target the exact and the pulled IK miss (30 iterations, kNearestIkIterations).
