@@ -15,6 +15,7 @@ using crawlsim::advanceDiscrete;
 using crawlsim::discreteDerivative;
 using crawlsim::DiscretePrimitive;
 using crawlsim::DiscreteState;
+using crawlsim::bits;
 
 namespace {
 
