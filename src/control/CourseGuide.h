@@ -31,9 +31,9 @@ class CourseGuide {
   }
 
   // World yaw (rad) toward the look-ahead point of the marks still to take; once none lies
-  // ahead, the direction of the course's last leg; none before a course was seen (or with
-  // heading.follow_marks off). reaching[h]: hand
-  // h's arm carries a reach (its landing is not the natural one and is not averaged).
+  // ahead, the direction the last marks in view ran in; none before a course was seen (or
+  // with heading.follow_marks off). reaching[h]: hand h's arm carries a reach (its landing
+  // is not the natural one and is not averaged into its offset).
   std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
     const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
@@ -42,7 +42,7 @@ class CourseGuide {
       const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
       if (touching && !was_touching_[hi] && !reaching[hi]) {
         const double off = left.dot(s.contact[hi].point.head<2>() - torso);
-        // A running mean over the last few landings (the first one sets it).
+        // An exponential mean over the landings (the first one sets it).
         lateral_[hi] = lateral_[hi] == kNoOffset ? off : lateral_[hi] + kOffsetWeight * (off - lateral_[hi]);
       }
       was_touching_[hi] = touching;
@@ -63,8 +63,8 @@ class CourseGuide {
       const Eigen::Vector2d at(m.x, m.y);
       const double ahead = fwd.dot(at - torso);
       if (ahead < -kBehind) continue;
-      const bool open = m.active && !m.reached && !m.passed;
       if (!m.active && !m.reached && !m.passed) continue;  // removed: not on the course
+      const bool open = m.active && !m.reached && !m.passed;
       pending = pending || (open && ahead > 0);
       const Hand h = m.used_hand     ? *m.used_hand
                      : m.hand        ? *m.hand
