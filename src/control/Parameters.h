@@ -121,9 +121,9 @@ struct HeadingParams {
 struct PlannerParams {
   // On: shorten the strides before a mark so a natural landing meets it. Off by default:
   // on single_mark.lua it took the mark one step later than the plain gait would have, and
-  // on, HandPlacement.RobustToMarkOffsets fell from 15 to 9 of 18 (marks 3 cm ahead of a
-  // natural landing were planned a stride later, off by 7 cm). On a course of marks laid
-  // ahead it helps (scenarios/stepping_stones.lua turns it on with heading.follow_marks).
+  // on, HandPlacement.RobustToMarkOffsets fell from 13 to 9 of 18 (marks within 3 cm of a
+  // natural landing). On a course of marks laid ahead it helps (29 of 80 against 20 with
+  // heading.follow_marks; scenarios/stepping_stones.lua turns both on).
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
   // Lowest factor on cpg.mu (x 0.3 rad: stride ~0.21 m). On 30 seeded courses (seeds 11-40,
