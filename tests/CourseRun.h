@@ -28,7 +28,10 @@ struct Reach {
   std::string mark;      // the mark's id
   Hand hand = Hand::Left;
   double t = 0;          // s, touchdown
-  double max_slide = 0;  // m, from the touchdown point until the hand leaves the ground
+  double max_slide = 0;  // m, the hand centre from its touchdown point until the hand leaves the ground
+  // m, the largest |integral of the contact's slip velocity| over the same time: how far the
+  // hand slid on the ground, without how far the sphere rolled (max_slide has both).
+  double max_slip = 0;
   int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
   double max_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
@@ -56,7 +59,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
   for (const auto& m : marks) sim.controller().decision().addMark(m);
   CourseRun r;
   std::array<bool, 2> tracking{};
-  std::array<Eigen::Vector2d, 2> start{};
+  std::array<Eigen::Vector2d, 2> start{}, slip{};
   std::array<int, 2> slot{};
   std::array<bool, 2> in_stance{}, was_touching{};  // the hand's arm has entered stance since its touchdown
   const long n = std::lround(seconds / sim.getStepSize());
@@ -69,8 +72,9 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       tracking[h] = true;
       in_stance[h] = false;
       start[h] = s.hand_position[h].head<2>();
+      slip[h].setZero();
       slot[h] = static_cast<int>(r.reaches.size());
-      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0, 0.0});
+      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0, 0.0});
       was_touching[h] = true;
     }
     for (int h = 0; h < 2; ++h) {
@@ -92,6 +96,8 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       }
       was_touching[h] = s.contact[h].touching;
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
+      if (s.contact[h].touching) slip[h] += sim.getStepSize() * s.contact[h].slip_velocity.head<2>();
+      reach.max_slip = std::max(reach.max_slip, slip[h].norm());
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.yaw.push_back(yawOf(s));
   }

@@ -13,6 +13,10 @@ struct ContactReading {
   double depth = 0;          // m of penetration (> 0 when touching)
   double normal_force = 0;   // N
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // lowest point of the sphere, ground frame
+  // m/s, ground x, y: velocity of the sphere's material point at the contact. Zero while it
+  // rolls without slipping, so its integral over a stance is how far the hand slid, apart
+  // from how far it rolled.
+  Eigen::Vector3d slip_velocity = Eigen::Vector3d::Zero();
 };
 
 struct RobotSensors {
