@@ -124,7 +124,7 @@ RunResult runOnce(const RunOptions& o) {
   events.open((o.out / "events.csv").string());
   TrajectoryLog log;
   log.open((o.out / "trajectory.csv").string());
-  log.setEverySteps(std::lround(cfg.log_dt / cfg.step));
+  log.setInterval(cfg.log_dt, cfg.step);
   runner.addObserver(&events, /*first=*/true);  // observer 0: events.csv; 1: the scenario
   runner.addObserver(&log);                     // 2: trajectory.csv
   runner.setTiming(true);

@@ -29,7 +29,8 @@ std::string scenario(const std::string& name) { return std::string(CRAWLSIM_SOUR
 
 // A scenario beside a copy of the default model with one edit (from -> to), so the test
 // data never drifts from models/icub_crawler.lua.
-std::string scenarioWithModelEdit(const std::string& name, const std::string& from, const std::string& to) {
+std::string scenarioWithModelEdit(const std::string& name, const std::string& from, const std::string& to,
+                                  const std::string& options = "") {
   const fs::path d = fs::temp_directory_path() / ("crawlsim_cli_model_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -38,7 +39,8 @@ std::string scenarioWithModelEdit(const std::string& name, const std::string& fr
   EXPECT_NE(at, std::string::npos) << "the model no longer holds '" << from << "'";
   if (at != std::string::npos) model.replace(at, from.size(), to);
   std::ofstream(d / "model.lua") << model;
-  std::ofstream(d / (name + ".lua")) << "scenario{ name = \"" << name << "\", duration = 3.0, model = \"model.lua\" }\n";
+  std::ofstream(d / (name + ".lua")) << "scenario{ name = \"" << name << "\", duration = 3.0, model = \"model.lua\"" << options
+                                      << " }\n";
   return (d / (name + ".lua")).string();
 }
 
@@ -107,13 +109,14 @@ TEST(Cli, CallbackErrorKeepsLogsAndNamesTime) {
   const auto out = outDir("callback");
   auto r = runCrawlsim("run " + data("callback_error.lua") + " --quiet --out " + out.string());
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("at t=1.000 s"), std::string::npos) << r.output;
+  // at(1.0) runs at the first step at or after 1 s: 334 steps of the default 3 ms.
+  EXPECT_NE(r.output.find("at t=1.002 s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("callback_error.lua:4:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stack traceback"), std::string::npos) << r.output;
   ASSERT_TRUE(fs::exists(out / "trajectory.csv"));
   ASSERT_TRUE(fs::exists(out / "summary.json"));
   auto j = nlohmann::json::parse(slurp(out / "summary.json"));
-  EXPECT_NEAR(j["sim_time_s"].get<double>(), 1.0, 0.002);
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), 1.002, 1e-9);
   EXPECT_EQ(j["exit_code"].get<int>(), 2);
   // The log holds the rows up to the error (100 Hz from t = 0).
   const std::string csv = slurp(out / "trajectory.csv");
@@ -130,8 +133,10 @@ TEST(Cli, RunawayCallbackEndsWithBudgetError) {
 
 TEST(Cli, DivergenceIsExit3WithLogs) {
   const auto out = outDir("diverge");
-  // A ground contact 1e5 times too stiff for the 2 ms explicit step: the run blows up.
-  const std::string file = scenarioWithModelEdit("diverge", "stiffness = 2.0e4,", "stiffness = 2.0e9,");
+  // A ground contact 1e5 times too stiff for the 2 ms explicit step: the run blows up
+  // (the default implicit-contact takes the contact spring at the step's end and does not).
+  const std::string file = scenarioWithModelEdit("diverge", "stiffness = 2.0e4,", "stiffness = 2.0e9,",
+                                                  ", integrator = \"semi-explicit-euler\", step = 0.002");
   auto r = runCrawlsim("run " + file + " --quiet --out " + out.string());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("diverged"), std::string::npos) << r.output;

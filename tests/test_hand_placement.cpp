@@ -155,13 +155,15 @@ TEST(HandPlacement, InwardOfTheAbductionStopIsAimedAtTheClosestPosture) {
     const char* limb;
     double t0, inward;  // inward: +y for the right hand, -y for the left
   };
-  for (const Case& c : {Case{Hand::Left, "left_arm", 4.5, -0.05}, Case{Hand::Right, "right_arm", 5.0, 0.05}}) {
+  // Inward of the stop, by less than ik_tolerance: on the default 3 ms step the right hand
+  // lands ~1 cm further out than on the 2 ms explicit one, and 5 cm inward was met exactly.
+  for (const Case& c : {Case{Hand::Left, "left_arm", 4.5, -0.05}, Case{Hand::Right, "right_arm", 5.0, 0.06}}) {
     const auto land = naturalLanding(plain, c.limb, c.t0);
     const Mark mark = makeMark("m", land.first, land.second + c.inward, c.hand);
     const RunResult r = run({mark}, 8.0);
     ASSERT_TRUE(r.marks[0].error_m) << c.limb << ": " << r.marks[0].miss;
-    std::printf("[ measured ] %s 5 cm inward: reached %d, touched down %.3f m off\n", c.limb, r.marks[0].reached ? 1 : 0,
-                *r.marks[0].error_m);
+    std::printf("[ measured ] %s %.0f cm inward: reached %d, touched down %.3f m off\n", c.limb, 100 * std::abs(c.inward),
+                r.marks[0].reached ? 1 : 0, *r.marks[0].error_m);
     EXPECT_LE(*r.marks[0].error_m, r.marks[0].radius) << c.limb;
     EXPECT_FALSE(r.fell) << c.limb;
 
@@ -169,7 +171,11 @@ TEST(HandPlacement, InwardOfTheAbductionStopIsAimedAtTheClosestPosture) {
     exact.decision.ik_tolerance = 0;
     const RunResult refused = run({mark}, 8.0, exact);
     EXPECT_FALSE(refused.marks[0].reached) << c.limb;
-    EXPECT_NE(refused.marks[0].miss.find("inverse kinematics"), std::string::npos) << refused.marks[0].miss;
+    // The exact IK refuses it: no reach starts, and at the closest landing the IK found no
+    // posture. (The miss names the run's last encounter: on a 3 ms step a later natural
+    // touchdown came 3.0 cm from this mark and left it, which is what it then says.)
+    EXPECT_FALSE(refused.marks[0].reach_start_s) << c.limb << ": " << refused.marks[0].miss;
+    EXPECT_FALSE(refused.marks[0].ik_reachable_at_closest) << c.limb << ": " << refused.marks[0].miss;
   }
 }
 

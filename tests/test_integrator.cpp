@@ -347,7 +347,7 @@ TEST(LinearlyImplicitEuler, IntegratorNames) {
   Integrator x = Integrator::ImplicitDamping;
   EXPECT_FALSE(parseIntegrator("rk4", x));
   EXPECT_EQ(x, Integrator::ImplicitDamping);
-  EXPECT_EQ(PhysicsOptions{}.integrator, Integrator::SemiExplicitEuler);  // the default stays (issue 14)
+  EXPECT_EQ(PhysicsOptions{}.integrator, Integrator::ImplicitContact);  // the default (issue 14)
 }
 
 }  // namespace

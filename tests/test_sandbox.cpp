@@ -128,7 +128,8 @@ TEST(Sandbox, EndlessLoopInsideEveryEndsWithTheBudgetError) {
                                  "  while true do end\n"
                                  "end)\n");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("at t=0.500 s"), std::string::npos) << r.output;
+  // The first step at or after 0.5 s: 167 of the default 3 ms.
+  EXPECT_NE(r.output.find("at t=0.501 s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("instruction budget exceeded"), std::string::npos) << r.output;
 }
 

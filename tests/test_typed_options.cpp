@@ -165,7 +165,7 @@ TEST(ScenarioIntegrator, ChoicesAreThePhysicsNamesAndTheDefaultIsPhysicsOptions)
   ASSERT_TRUE(o.isChoice());
   std::vector<std::string> physics;
   for (crawlsim::Integrator i : {crawlsim::Integrator::SemiExplicitEuler, crawlsim::Integrator::ImplicitDamping,
-                                 crawlsim::Integrator::ImplicitSpringDamper})
+                                 crawlsim::Integrator::ImplicitSpringDamper, crawlsim::Integrator::ImplicitContact})
     physics.emplace_back(crawlsim::getIntegratorName(i));
   EXPECT_EQ(o.choices, physics);
   EXPECT_EQ(o.default_choice, crawlsim::getIntegratorName(crawlsim::PhysicsOptions{}.integrator));
@@ -186,10 +186,10 @@ TEST(ScenarioIntegrator, ImplicitSpringDamperRunsAndSummaryRecordsIt) {
                                    "expect.no_fall()\n",
                                    0);
   EXPECT_EQ(j["physics"]["integrator"], "implicit-spring-damper");
-  EXPECT_EQ(j["physics"]["step_s"], 0.002);
+  EXPECT_EQ(j["physics"]["step_s"], 0.003);
   EXPECT_GT(j["distance_m"].get<double>(), 0.0);
   const auto def = runAndReadSummary(scratch("default"), "scenario{ name = \"def\", duration = 0.2 }\n", 0);
-  EXPECT_EQ(def["physics"]["integrator"], "semi-explicit-euler");
+  EXPECT_EQ(def["physics"]["integrator"], "implicit-contact");
 }
 
 TEST(ScenarioIntegrator, AMisspelledNameIsExit2WithDidYouMean) {
@@ -198,7 +198,8 @@ TEST(ScenarioIntegrator, AMisspelledNameIsExit2WithDidYouMean) {
   const CommandResult r = crawlsim::test::runCrawlsim("run " + file.string() + " --quiet --out " + (d / "out").string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(has(r, "typo.lua:1: scenario{}: field 'integrator' must be one of semi-explicit-euler, implicit-damping, "
-                     "implicit-spring-damper, got 'implict-spring-damper' (did you mean 'implicit-spring-damper'?)"))
+                     "implicit-spring-damper, implicit-contact, got 'implict-spring-damper' (did you mean "
+                     "'implicit-spring-damper'?)"))
       << r.output;
   const fs::path num = writeIn(d, "num.lua", "scenario{ name = \"num\", integrator = 2 }\n");
   const CommandResult r2 = crawlsim::test::runCrawlsim("run " + num.string() + " --quiet --out " + (d / "out2").string());

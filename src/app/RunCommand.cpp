@@ -155,7 +155,7 @@ int runScenario(const RunRequest& req) {
     std::cerr << "crawlsim: " << e.what() << "\n";
     return kExitBadInput;
   }
-  log.setEverySteps(std::lround(cfg.log_dt / cfg.step));
+  log.setInterval(cfg.log_dt, cfg.step);
   runner.addObserver(&events, /*first=*/true);  // an event is on disk before its handler runs
   runner.addObserver(&log);
   std::unique_ptr<ViewObserver> view;

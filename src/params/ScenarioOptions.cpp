@@ -26,10 +26,12 @@ const std::vector<OptionSpec>& scenarioOptions() {
       {"duration", "s", 0, 3600, true, false, 20, "simulated time of the run", {}, {}},
       {"seed", "", 0, 9007199254740991.0, false, true, 1, "seeds math.random", {}, {}},
       {"log_dt", "s", 0.001, 10, false, false, 0.01, "time between trajectory.csv rows", {}, {}},
-      {"step", "s", 1e-5, 0.005, false, false, 0.002, "physics step", {}, {}},
-      choice("integrator", {"semi-explicit-euler", "implicit-damping", "implicit-spring-damper"}, "semi-explicit-euler",
+      {"step", "s", 1e-5, 0.005, false, false, 0.003, "physics step", {}, {}},
+      choice("integrator", {"semi-explicit-euler", "implicit-damping", "implicit-spring-damper", "implicit-contact"},
+             "implicit-contact",
              "physics scheme: Simbody's semi-explicit Euler; or the linearly implicit Euler with the damping, or the "
-             "damping and stiffness, of contact, servos and stops taken at the step's end"),
+             "damping and stiffness, of contact, servos and stops taken at the step's end; implicit-contact: the "
+             "latter with the servos' P gains explicit"),
   };
   return specs;
 }
@@ -82,7 +84,7 @@ std::string checkOptionChoice(const OptionSpec& spec, const std::string& value) 
 
 const std::vector<OptionRelation>& scenarioOptionRelations() {
   static const std::vector<OptionRelation> relations = {
-      {"step", "log_dt", "trajectory.csv writes a row every log_dt / step steps: at least one"},
+      {"step", "log_dt", "trajectory.csv writes a row at the first step at or after each multiple of log_dt: at most one a step"},
   };
   return relations;
 }

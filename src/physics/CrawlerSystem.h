@@ -26,7 +26,7 @@ enum class Integrator {
   // ImplicitSpringDamper but the servos' P gains explicit (evaluated at the step's start):
   // the implicit P gain is what makes the 4-5 ms gait drift (bench/RESULTS.md: at 5 ms the
   // hands land 8.3 cm (mean) off the same integrator's 0.2 ms run, 1.9 cm with it explicit).
-  // Not a scenario{} choice: crawlsim_bench --integrator only.
+  // The default (issue 14): at 3 ms its 10 s travel is within 1 % of a 0.2 ms run.
   ImplicitContact,
 };
 // "semi-explicit-euler", "implicit-damping", "implicit-spring-damper", "implicit-contact".
@@ -35,8 +35,8 @@ const char* getIntegratorName(Integrator integrator);
 bool parseIntegrator(const std::string& name, Integrator& out);
 
 struct PhysicsOptions {
-  double step = 0.002;            // s, fixed step
-  Integrator integrator = Integrator::SemiExplicitEuler;
+  double step = 0.003;            // s, fixed step (bench/RESULTS.md: the largest within 1 % of 0.2 ms)
+  Integrator integrator = Integrator::ImplicitContact;
   double stop_stiffness = 300;    // N·m/rad, joint-limit stops
   // s/rad, Hunt-Crossley dissipation of the stops. Its damping k d p grows with the
   // penetration p: at 2 ms, 0.5 made the elbow chatter on its stop at the torque limit

@@ -4,6 +4,7 @@
 // observer in order (the scenario's handlers and timers come first, then logs, view,
 // progress). MuJoCo's testspeed habit: the benchmark times this loop, not a copy of it.
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -29,7 +30,15 @@ class Runner {
   // Steps until the simulated time reaches t_end (whole steps, rounded) or a stop is
   // requested; returns false when stopped early. A stop request is cleared on return.
   bool runUntil(double t_end);
-  bool runFor(double seconds) { return runUntil(sim_.getTime() + seconds); }
+  // Successive calls add up exactly: 100 calls of 0.01 s on a 3 ms step end at 1.002 s,
+  // not at 0.9 s (each from the step's time would lose up to half a step). A time that
+  // moved otherwise (a reset, a restored state) starts the count again.
+  bool runFor(double seconds) {
+    const double t = sim_.getTime();
+    const double from = std::abs(requested_t_ - t) <= 0.5 * sim_.getStepSize() ? requested_t_ : t;
+    requested_t_ = from + seconds;
+    return runUntil(requested_t_);
+  }
   // onFinish of every observer, with the events no onStep delivered.
   void finish();
 
@@ -52,6 +61,7 @@ class Runner {
   std::vector<double> observer_seconds_;
   std::atomic<bool> stop_{false};
   bool timing_ = false;
+  double requested_t_ = 0;  // s, where the last runFor() was asked to end
 };
 
 }  // namespace crawlsim

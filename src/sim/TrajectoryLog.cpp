@@ -56,7 +56,10 @@ constexpr ContactSite kLoggedSites[] = {ContactSite::LeftHand, ContactSite::Righ
 }  // namespace
 
 void TrajectoryLog::onStep(const Simulation& sim, const std::vector<ReachEvent>&) {
-  if (sim.getStepCount() % every_steps_ == 0) append(sim);
+  // Row k at the first step n with n >= k * every_steps_ (1e-9: a whole ratio stays exact).
+  const auto row = [this](long n) { return std::floor(static_cast<double>(n) / every_steps_ + 1e-9); };
+  const long n = sim.getStepCount();
+  if (row(n) > row(n - 1)) append(sim);
 }
 
 std::vector<std::string> TrajectoryLog::columnNames() {

@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 // trajectory.csv: a header row, then one row per logged sample. Written through a buffer
 // so logging costs little per step; flushed on every close path so a failed run keeps
 // what was logged.
@@ -26,7 +27,10 @@ class TrajectoryLog : public RunObserver {
   void flush();
   void close();
 
-  void setEverySteps(long steps) { every_steps_ = steps < 1 ? 1 : steps; }
+  void setEverySteps(long steps) { every_steps_ = steps < 1 ? 1.0 : static_cast<double>(steps); }
+  // A row at the first step at or after each multiple of log_dt (a 3 ms step and a 10 ms
+  // log_dt: rows 12, 9, 9, 12 ms apart, 100 a second; every 3 steps would be 111).
+  void setInterval(double log_dt, double step) { every_steps_ = std::max(1.0, log_dt / step); }
   void onStart(const Simulation& sim) override { append(sim); }
   void onStep(const Simulation& sim, const std::vector<ReachEvent>&) override;
   void onFinish(const Simulation&, const std::vector<ReachEvent>&) override { close(); }
@@ -36,7 +40,7 @@ class TrajectoryLog : public RunObserver {
  private:
   std::FILE* file_ = nullptr;
   std::string buffer_;
-  long every_steps_ = 1;
+  double every_steps_ = 1;  // steps per row, not necessarily whole
   // The parameters' part of the last row: their values and text (append()).
   std::vector<double> param_values_;
   std::string param_text_;
