@@ -141,3 +141,40 @@ TEST(Runner, LongCrawlPast100mIsNoDivergence) {
 
 }  // namespace
 }  // namespace crawlsim
+
+namespace crawlsim {
+namespace {
+
+// A 10 ms log_dt on the default 3 ms step (not a whole number of steps): one row at the
+// first step at or after each multiple of 10 ms (100 a second, never more than 12 ms
+// apart); and 100 sim.step(0.01) calls in the REPL end where sim.step(1) does, not at
+// 0.9 s (3 steps each).
+TEST(Runner, RowsAndReplStepsKeepTimeOnAStepThatDoesNotDivideThem) {
+  const fs::path dir = tempDir("grid");
+  std::ofstream(dir / "s.lua") << "scenario{ name = 'grid', duration = 1.0, log_dt = 0.01 }\n";
+  const auto run = runCrawlsim("run " + (dir / "s.lua").string() + " --quiet --out " + (dir / "out").string());
+  ASSERT_EQ(run.code, 0) << run.output;
+  std::ifstream csv(dir / "out" / "trajectory.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  std::vector<double> t;
+  while (std::getline(csv, line)) t.push_back(std::stod(line.substr(0, line.find(','))));
+  ASSERT_EQ(t.size(), 100u);  // t = 0 and one per 10 ms: the run ends at 0.999 s, the step nearest 1 s
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    EXPECT_GE(t[k], 0.01 * static_cast<double>(k) - 1e-9) << k;
+    EXPECT_LT(t[k], 0.01 * static_cast<double>(k) + 0.003) << k;
+  }
+  std::ofstream(dir / "in.lua") << "for i = 1, 100 do sim.step(0.01) end\nprint('after_small', sim.time)\n"
+                                   "sim.reset()\nsim.step(1)\nprint('after_one', sim.time)\n";
+  const auto repl = runShell(std::string(CRAWLSIM_EXE) + " repl " + (dir / "s.lua").string() + " < " +
+                             (dir / "in.lua").string());
+  ASSERT_EQ(repl.code, 0) << repl.output;
+  std::smatch a, b;
+  ASSERT_TRUE(std::regex_search(repl.output, a, std::regex("after_small\\s+([0-9.]+)"))) << repl.output;
+  ASSERT_TRUE(std::regex_search(repl.output, b, std::regex("after_one\\s+([0-9.]+)"))) << repl.output;
+  EXPECT_NEAR(std::stod(a[1]), 1.0, 0.0015) << repl.output;
+  EXPECT_EQ(a[1].str(), b[1].str());
+}
+
+}  // namespace
+}  // namespace crawlsim
