@@ -2,8 +2,8 @@
 # crawlsim against the MuJoCo anchor (issue 14), the 10 s crawl, at equal accuracy and at
 # equal step. Equal accuracy: each engine at its largest step whose 10 s travel is within
 # 1 % of its own 0.2 ms run: crawlsim in its DEFAULT configuration (the scenario's default
-# step and PhysicsOptions' default integrator (on main semi-explicit-euler at 2 ms; OURS_INTEGRATOR=
-# implicit-contact OURS_STEP=0.005 for the large-step configuration); no option
+# step and PhysicsOptions' default integrator (on main implicit-contact at 3 ms; OURS_INTEGRATOR=
+# semi-explicit-euler OURS_STEP=0.002 for the old default); no option
 # passed), MuJoCo at MJ_STEP with its Euler/Newton defaults. Equal step: both at
 # EQUAL_STEP (crawlsim's default integrator). The script first measures that accuracy (each
 # engine at 0.2 ms and at its step, printed), then ROUNDS interleaved rounds: ours, MuJoCo
