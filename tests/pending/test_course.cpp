@@ -25,14 +25,14 @@ using namespace course;
 TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  int reached = 0, total = 0, held = 0, reaches = 0;
+  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     int ok = 0;
     for (const auto& m : r.marks)
       if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
     reached += ok, total += static_cast<int>(r.marks.size());
-    for (const auto& reach : r.reaches) held += reach.max_slide <= 0.01 ? 1 : 0;
+    for (const auto& reach : r.reaches) held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0;
     reaches += static_cast<int>(r.reaches.size());
     EXPECT_FALSE(r.fell) << "seed " << seed;
     // The course runs along +x: the heading at the end within 15 deg of it.
@@ -41,6 +41,9 @@ TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   }
   std::printf("[ measured ] %d of %d reached within 3 cm; %d of %d reaches within 1 cm until lift-off\n", reached, total,
               held, reaches);
+  // The bar is on the hand's centre (rolling and sliding); this says how many slid (the
+  // contact's integrated slip velocity) more than 1 cm, for the report.
+  std::printf("[ measured ] %d of %d reaches slid more than 1 cm on the ground\n", slid, reaches);
   EXPECT_GE(reached, 0.9 * total);
   ASSERT_GT(reaches, 0);
   EXPECT_GE(held, 0.95 * reaches);
