@@ -36,7 +36,7 @@ class CourseGuide {
   // is not the natural one and is not averaged into its offset).
   std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
-    const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+    const Eigen::Vector2d fwd = calcTorsoForward(s);
     const Eigen::Vector2d left(-fwd.y(), fwd.x());
     for (int hi = 0; hi < 2; ++hi) {
       const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
@@ -69,7 +69,7 @@ class CourseGuide {
       const Hand h = m.used_hand     ? *m.used_hand
                      : m.hand        ? *m.hand
                      : m.planned_hand ? *m.planned_hand
-                     : left.dot(at - torso) >= 0 ? Hand::Left : Hand::Right;
+                     : calcSideOf(s, m.x, m.y);
       const int hi = static_cast<int>(h);
       const double off = lateral_[hi] != kNoOffset ? lateral_[hi] : (hi == 0 ? 1.0 : -1.0) * kDefaultOffset;
       points_.push_back({ahead, at - off * left});

@@ -353,7 +353,7 @@ void DecisionLayer::updatePassedMarks(const Context& ctx) {
   // A mark is passed once it lies kPassedBehind behind both hands along the torso's
   // heading: no natural landing can come back to it.
   const auto& s = *ctx.sensors;
-  const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+  const Eigen::Vector2d fwd = calcTorsoForward(s);
   // Only marks that can be behind both hands are looked at (MarkFront): heading within
   // 60 deg of +x, those with x below a bound; otherwise those in grid cells reaching behind
   // the line fwd . p = c (a fallen torso can face anywhere).

@@ -109,7 +109,7 @@ class StepPlanner {
   double plan(const DecisionLayer::Context& ctx, DecisionLayer& d) {
     const auto& s = *ctx.sensors;
     auto& marks = d.marks();
-    const Eigen::Vector2d fwd = Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+    const Eigen::Vector2d fwd = calcTorsoForward(s);
     order_.clear();
     // Only marks within the horizon (or kBehindTorso behind) can be planned for: the index's
     // disc around the torso, so a long course costs a stance onset what a short one does.
@@ -131,7 +131,7 @@ class StepPlanner {
     plan_ = Plan{};
     for (const auto& [ahead, mi] : order_) {
       Mark& m = marks[mi];
-      const Hand h = m.hand ? *m.hand : sideOf(s, fwd, m);
+      const Hand h = m.hand ? *m.hand : calcSideOf(s, m.x, m.y);
       const int hi = static_cast<int>(h);
       m.planned_hand = h;
       if (onsets_[hi] < kSettledOnsets) return 1.0;  // the gait's start: strides not yet its own
@@ -155,12 +155,6 @@ class StepPlanner {
   }
 
   double stride() const { return 0.5 * (stride_[0] + stride_[1]); }
-
-  // The hand on the mark's side of the torso's axis.
-  static Hand sideOf(const RobotSensors& s, const Eigen::Vector2d& fwd, const Mark& m) {
-    const Eigen::Vector2d rel(m.x - s.torso_position.x(), m.y - s.torso_position.y());
-    return fwd.x() * rel.y() - fwd.y() * rel.x() >= 0 ? Hand::Left : Hand::Right;
-  }
 
   const PlannerParams* p_;
   double scale_ = 1.0;

@@ -32,6 +32,18 @@ struct RobotSensors {
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
 };
 
+// The torso's heading in the ground plane: its x axis projected, unit length.
+inline Eigen::Vector2d calcTorsoForward(const RobotSensors& s) {
+  return Eigen::Vector2d(s.torso_rotation(0, 0), s.torso_rotation(1, 0)).normalized();
+}
+
+// The hand on the side of the torso's axis a ground point (x, y) lies on.
+inline Hand calcSideOf(const RobotSensors& s, double x, double y) {
+  const Eigen::Vector2d fwd = calcTorsoForward(s);
+  const Eigen::Vector2d rel(x - s.torso_position.x(), y - s.torso_position.y());
+  return fwd.x() * rel.y() - fwd.y() * rel.x() >= 0 ? Hand::Left : Hand::Right;
+}
+
 // Servo set points, one per actuated joint (order of kJointNames).
 struct JointCommand {
   std::array<double, kNumJoints> target{}, target_rate{};
