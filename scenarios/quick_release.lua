@@ -2,7 +2,7 @@
 -- rule releases once the touch time has elapsed (decision.touch_time, here 0.2 s so that
 -- the mark counts as reached before the release), i.e. 0.2 s after touchdown; with the
 -- override the release comes 0.3 s after touchdown. The mark lies 1 cm from the left
--- hand's natural landing in a plain crawl (near (1.442, 0.204) at t = 4.76 s).
+-- hand's natural landing in a plain crawl (near (1.460, 0.212) at t = 4.761 s).
 local helpers = require "helpers"   -- scenarios/lib/helpers.lua
 local land = helpers.natural_landing.left
 

@@ -1,7 +1,7 @@
 -- A scripted decision rule: the mark asks for the left hand (so the paper's default rule
 -- gives it to the left hand), but rules.choose_hand sends the right hand instead. The mark
--- lies 1 cm from the right hand's natural landing of a plain crawl (near (1.597, -0.075)
--- at t = 5.27 s), out of the left hand's reach.
+-- lies 1 cm from the right hand's natural landing of a plain crawl (near (1.613, -0.065)
+-- at t = 5.268 s), out of the left hand's reach.
 scenario{ name = "right_hand_override", duration = 8.0, seed = 1 }
 local x, y = natural_landing("right", 5.0)
 mark{ id = "m1", x = x, y = y - 0.01, hand = "left" }

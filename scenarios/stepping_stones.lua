@@ -1,6 +1,6 @@
 -- Stepping stones (issue 12): a seeded random course of 8 marks for alternating hands,
 -- 0.30-0.55 m apart along the way, up to 6 cm either side of each hand's natural track
--- (a plain crawl's fifth landings, helpers.natural_landing: left y near 0.204 m, right near -0.075 m), all laid at
+-- (a plain crawl's fifth landings, helpers.natural_landing: left y near 0.212 m, right near -0.065 m), all laid at
 -- the start. summary.json says for each mark not reached why (`reason`).
 local helpers = require "helpers"   -- scenarios/lib/helpers.lua
 

@@ -1,6 +1,6 @@
 -- The paper's second experiment (Figs. 10-11): a mark for the left hand, then one for the
 -- right hand at its very next step. A plain crawl's natural landings there: left near
--- (1.442, 0.204) at 4.76 s, right near (1.597, -0.075) at 5.27 s; each mark lies 3 cm outside.
+-- (1.460, 0.212) at 4.761 s, right near (1.613, -0.065) at 5.268 s; each mark lies 3 cm outside.
 scenario{ name = "two_marks", duration = 15.0, seed = 1 }
 local lx, ly = natural_landing("left", 4.5)
 local rx, ry = natural_landing("right", 5.0)

@@ -3,8 +3,8 @@
 local helpers = {}
 
 -- Where a plain crawl of this scenario puts each hand down on its own for the fifth time
--- (the first touchdown after 4.5 s left, 5.0 s right; with the defaults near 4.76 and
--- 5.27 s): helpers.natural_landing.left = { x, y, t }. Taken from natural_landing() on
+-- (the first touchdown after 4.5 s left, 5.0 s right; with the defaults near 4.761 and
+-- 5.268 s): helpers.natural_landing.left = { x, y, t }. Taken from natural_landing() on
 -- first use, with the parameters as set then. Marks within ~2 cm of these are reached.
 local fifth_step_after = { left = 4.5, right = 5.0 }
 helpers.natural_landing = setmetatable({}, {
