@@ -10,10 +10,9 @@
 
 namespace crawlsim {
 
-// How a step is taken: scenario{ integrator = } by these names. The default stays Simbody's
-// integrator until the scenarios are re-derived at a larger step (bench/RESULTS.md measures
-// each); a scenario's default is params/ScenarioOptions.cpp's table, which a test keeps equal
-// to PhysicsOptions{}.
+// How a step is taken: scenario{ integrator = } by these names (bench/RESULTS.md measures
+// each). The default is ImplicitContact at 3 ms (issue 14); a scenario's default is
+// params/ScenarioOptions.cpp's table, which a test keeps equal to PhysicsOptions{}.
 enum class Integrator {
   // Simbody's SemiExplicitEulerIntegrator driven by stepTo(): explicit forces, so every
   // damper needs c h / m < 2 (2 ms with the model's contact and servo damping).
