@@ -2,9 +2,11 @@
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
 // into the generator; a reach's slide from touchdown until its arm's swing begins):
-//   courseParams() (planner on, heading.follow_marks on):  29 of 80 reached, 0 of 47 reaches held within 1 cm, no fall, final headings within 4.2 deg
-//   defaults (planner and guide off, hip sway on):         20 of 80, 1 of 35, no fall, within 2.0 deg
-//   before the hip sway and the guide (d3c68c6):           20 of 80, 1 of 31, no fall, within 14.9 deg
+//   on the 3 ms implicit-contact default, courseParams() (planner on, heading.follow_marks on):
+//     31 of 80 reached, 2 of 49 reaches held within 1 cm (44 slid more than 1 cm on the ground), no fall,
+//     final headings within 15 deg
+//   on the old 2 ms explicit default (b29c1ba): courseParams() 29 of 80, 0 of 47 held; defaults 20 of 80;
+//     before the hip sway and the guide (d3c68c6) 20 of 80, within 14.9 deg
 // (bar: 72 of 80, 95 % held, 15 deg). The single-reach bar is met and built: tests/test_course.cpp.
 // Move this test to tests/ once the controller reaches the bars; never lower them.
 #include <gtest/gtest.h>

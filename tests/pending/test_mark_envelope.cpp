@@ -4,8 +4,12 @@
 // Measured by copying this file to tests/ and running
 //   build/tests/crawlsim_tests --gtest_filter='MarkEnvelopePending.*'
 // (it runs `crawlsim sweep scenarios/sweeps/mark_envelope.lua --jobs 2 --quiet` and judges
-// every point with the oracle of tests/MarkEnvelope.h), on the revision of wt-envelope's
-// first commit of this file (main be9a6f8 + the results.csv `reason` column; the same on c991e5c):
+// every point with the oracle of tests/MarkEnvelope.h). On the 3 ms implicit-contact default:
+//   points 154, reached 35, misses outside 64, misses inside 55 (17 out of reach by, 15 IK,
+//   13 touched down then left the mark, 7 safety, 3 touched down off), fell 0; reached outside 1;
+//   exact-IK envelope: 30 inside.
+// On the old 2 ms explicit default, the revision of wt-envelope's first commit of this file
+// (main be9a6f8 + the results.csv `reason` column; the same on c991e5c):
 //   points 154, reached 36, misses outside the envelope 66 (kinematics 66, safety 0),
 //   misses inside 52, fell 0; reached although outside the envelope 0. The inside misses'
 //   reasons: 15 out of reach by (reach_distance 0.12 m), 15 out of the arm's reach (inverse
