@@ -197,8 +197,9 @@ TEST(MarksCost, DefaultIsReachableDecidesAsTheFullRuleOnAGridCourse) {
     }
   const Trace now = runWith(marks, 8.0, false), before = runWith(marks, 8.0, true);
   // The rule said yes on this course and the reaches ran to touchdown. (On the 2 ms
-  // explicit step one of them also stayed on its mark; on the 3 ms default none of 8 does in
-  // 8 or 12 s: they touch down 2-7 cm off on this 5 cm grid. Not this test's question.)
+  // explicit step one of them also stayed on its mark; on the 3 ms default none of the 8 in
+  // 8 s does, nor any in 12 s: they touch down 2-8 cm off on this 5 cm grid. Not this test's
+  // question.)
   long starts = 0, touchdowns = 0;
   for (const auto& e : now.events) starts += e.rfind("reach_start ", 0) == 0, touchdowns += e.rfind("touchdown ", 0) == 0;
   EXPECT_GE(starts, 3) << touchdowns;

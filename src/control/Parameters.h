@@ -111,9 +111,9 @@ struct HeadingParams {
   // weaved the torso and the second hand left its mark 0.004 s before the touch time.
   bool follow_marks = false;
   double lookahead = 0.6;      // m ahead of the torso the guide aims at
-  // rad of hip abduction stride per unit of steer. The flexion asymmetry alone turned the
-  // crawl ~1 deg/s at the full steer (0.3): 8 deg to -3 deg in 11 s; with 0.5 rad of sway
-  // per unit it turned ~8 deg/s (5 deg to -82 deg in 11 s; heading.hold, target -90).
+  // rad of hip abduction stride per unit of steer. At the full steer (0.3; heading.hold,
+  // target -90) the flexion asymmetry alone turned the crawl -12.6 deg from 2 s to 12 s,
+  // with 0.5 rad of sway per unit -71.0 deg (Course.HipSwayTurnsTheCrawlFasterThan...).
   double hip_sway = 0.5;
 };
 
@@ -122,13 +122,15 @@ struct PlannerParams {
   // On: shorten the strides before a mark so a natural landing meets it. Off by default:
   // on single_mark.lua it took the mark one step later than the plain gait would have, and
   // on, HandPlacement.RobustToMarkOffsets fell from 13 to 9 of 18 (marks within 3 cm of a
-  // natural landing). On a course of marks laid ahead it helps (29 of 80 against 20 with
-  // heading.follow_marks; scenarios/stepping_stones.lua turns both on).
+  // natural landing; on the old 2 ms explicit default). On a course of marks laid ahead it
+  // helps: with heading.follow_marks 31 of 80 against 27 by default (10 seeded courses, the
+  // 3 ms default; scenarios/stepping_stones.lua turns both on).
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
-  // Lowest factor on cpg.mu (x 0.3 rad: stride ~0.21 m). On 30 seeded courses (seeds 11-40,
-  // with heading.follow_marks) 0.65 reached 92 of 240 marks, 0.75 100, 0.85 fewer (22 of
-  // 80 on seeds 1-10 against 30).
+  // Lowest factor on cpg.mu. Chosen on the old 2 ms explicit default, where it settled the
+  // stride at 0.239 m against 0.285 at 1: on 30 seeded courses (seeds 11-40, with
+  // heading.follow_marks) 0.65 reached 92 of 240 marks, 0.75 100, 0.85 fewer (22 of 80 on
+  // seeds 1-10 against 30). On the 3 ms default, seeds 1-40: 0.65 110 of 320, 0.75 124.
   double min_scale = 0.75;
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double back_reach = 0.06;     // m the reach may take a mark behind a natural landing

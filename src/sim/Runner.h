@@ -30,8 +30,8 @@ class Runner {
   // Steps until the simulated time reaches t_end (whole steps, rounded) or a stop is
   // requested; returns false when stopped early. A stop request is cleared on return.
   bool runUntil(double t_end);
-  // Successive calls add up exactly: 100 calls of 0.01 s on a 3 ms step end at 1.002 s,
-  // not at 0.9 s (each from the step's time would lose up to half a step). A time that
+  // Successive calls add up exactly: 100 calls of 0.01 s on a 3 ms step end where one call
+  // of 1 s does (0.999 s, the step nearest 1 s), not at 0.9 s (each from the step's time would lose up to half a step). A time that
   // moved otherwise (a reset, a restored state) starts the count again.
   bool runFor(double seconds) {
     const double t = sim_.getTime();

@@ -1,8 +1,8 @@
 #pragma once
-#include <algorithm>
 // trajectory.csv: a header row, then one row per logged sample. Written through a buffer
 // so logging costs little per step; flushed on every close path so a failed run keeps
 // what was logged.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
