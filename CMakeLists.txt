@@ -86,6 +86,7 @@ add_library(crawlsim_control STATIC
   src/control/Cpg.cpp
   src/control/ArmKinematics.cpp
   src/control/SupportPolygon.cpp
+  src/control/StanceGrip.cpp
   src/control/DecisionLayer.cpp
   src/control/Controller.cpp)
 crawlsim_layer(crawlsim_control)

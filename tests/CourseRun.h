@@ -32,6 +32,9 @@ struct Reach {
   // m, the largest |integral of the contact's slip velocity| over the same time: how far the
   // hand slid on the ground, without how far the sphere rolled (max_slide has both).
   double max_slip = 0;
+  // m, the hand centre from its touchdown point at the steps it touches the ground: where it
+  // rests, without where it moves once its load is gone before the swing lifts it clear.
+  double max_shift = 0;
   int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
   double max_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
@@ -74,7 +77,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       start[h] = s.hand_position[h].head<2>();
       slip[h].setZero();
       slot[h] = static_cast<int>(r.reaches.size());
-      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0, 0.0});
+      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0.0, 0, 0.0});
       was_touching[h] = true;
     }
     for (int h = 0; h < 2; ++h) {
@@ -98,6 +101,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
       if (s.contact[h].touching) slip[h] += sim.getStepSize() * s.contact[h].slip_velocity.head<2>();
       reach.max_slip = std::max(reach.max_slip, slip[h].norm());
+      if (s.contact[h].touching) reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.yaw.push_back(yawOf(s));
   }
@@ -142,21 +146,28 @@ inline const CourseRun& plainCrawl() {
   return r;
 }
 
-// Natural tracks of a plain crawl: the fifth landings (t > 4.5 s left, 5.0 s right).
-inline std::pair<double, double> naturalTrack(double* startX) {
+// Natural landings of a plain crawl: the fifth (t > 4.5 s left, 5.0 s right), ground (x, y).
+inline std::array<Eigen::Vector2d, 2> naturalLandings() {
   ControllerParams params;
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   const long n = std::lround(6.0 / sim.getStepSize());
   for (long k = 0; k < n; ++k) sim.step();
-  double ly = 0, ry = 0;
+  std::array<Eigen::Vector2d, 2> at{};
   bool l = false, r = false;
   for (const auto& td : sim.metrics().touchdowns()) {
-    if (!l && td.limb == "left_arm" && td.t > 4.5) ly = td.y, *startX = td.x, l = true;
-    if (!r && td.limb == "right_arm" && td.t > 5.0) ry = td.y, r = true;
+    if (!l && td.limb == "left_arm" && td.t > 4.5) at[0] = {td.x, td.y}, l = true;
+    if (!r && td.limb == "right_arm" && td.t > 5.0) at[1] = {td.x, td.y}, r = true;
   }
   if (!(l && r)) throw std::runtime_error("the plain crawl made no fifth landing of both hands");
-  return {ly, ry};
+  return at;
+}
+
+// Natural tracks of a plain crawl: the y of those landings, and the left one's x.
+inline std::pair<double, double> naturalTrack(double* startX) {
+  const auto at = naturalLandings();
+  *startX = at[0].x();
+  return {at[0].y(), at[1].y()};
 }
 
 }  // namespace crawlsim::course

@@ -172,5 +172,35 @@ TEST(Course, TenSeededCoursesWithoutAFallAndTheHeadingHeld) {
   std::printf("[ measured ] worst final heading over the 10 courses: %.1f deg off the course's\n", worst);
 }
 
+// Issue 12, item 1: a hand on a mark stays where it lands. One mark on each hand's natural
+// landing (the plain crawl's fifth): from touchdown to lift-off the hand slides (the integral
+// of its contact's material-point velocity, apart from the sphere's rolling) 1 cm at most.
+// With the grip off the same reaches slide more than that: the measure sees the slide and
+// the grip is what stops it (off, every stance of a plain crawl slides ~2.3 cm).
+TEST(Course, AHandOnAMarkOnItsNaturalLandingDoesNotSlide) {
+  const auto landing = naturalLandings();
+  ControllerParams off;
+  off.decision.grip = 0;
+  for (const Hand hand : {Hand::Left, Hand::Right}) {
+    Mark m;
+    m.id = "m", m.hand = hand;
+    m.x = landing[static_cast<int>(hand)].x(), m.y = landing[static_cast<int>(hand)].y();
+    for (const bool grip : {true, false}) {
+      const CourseRun r = run({m}, 8.0, grip ? ControllerParams{} : off);
+      ASSERT_FALSE(r.reaches.empty()) << handName(hand) << ": no touchdown on the mark";
+      const Reach& reach = r.reaches.front();
+      std::printf("[ measured ] %s hand, grip %s: slid %.4f m (centre moved %.4f m while touching)\n",
+                  std::string(handName(hand)).c_str(), grip ? "on" : "off", reach.max_slip, reach.max_shift);
+      if (grip) {
+        EXPECT_LE(reach.max_slip, 0.01) << handName(hand);
+        EXPECT_TRUE(r.marks[0].reached) << handName(hand) << ": " << r.marks[0].miss;
+      } else {
+        EXPECT_GT(reach.max_slip, 0.01) << handName(hand);
+      }
+      EXPECT_FALSE(r.fell);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace crawlsim

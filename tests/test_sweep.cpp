@@ -290,12 +290,9 @@ TEST(Sweep, MarksOnEachMusOwnNaturalLanding) {
     ASSERT_FALSE(rows[i].at("error_m").empty()) << "the hand never touched down on the mark";
     EXPECT_LE(std::stod(rows[i].at("error_m")), 0.03);
     EXPECT_EQ(rows[i].at("fell"), "0");
-    // The bar is "reached" for all three; at 0.38 the hand lands on the mark but slides
-    // out of the disc before the touch time (the planted-hand problem of hand placement), so
-    // that case is not claimed here: it is reported as short of the bar.
-    if (mus[i] != std::string("0.38")) {
-      EXPECT_EQ(rows[i].at("reached"), "1");
-    }
+    // At 0.38 the hand slid out of the disc before the touch time until the stance grip
+    // (control/StanceGrip.h) held it.
+    EXPECT_EQ(rows[i].at("reached"), "1");
   }
 }
 

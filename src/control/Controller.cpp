@@ -27,6 +27,7 @@ Controller::Controller(const Controller& o)
       heading_(o.heading_),
       guide_(o.guide_),
       planner_(o.planner_),
+      grip_(o.grip_),
       command_(o.command_),
       t_(o.t_),
       reached_out_(o.reached_out_) {}
@@ -43,6 +44,7 @@ Controller& Controller::operator=(const Controller& o) {
   heading_ = o.heading_;
   guide_ = o.guide_;
   planner_ = o.planner_;
+  grip_ = o.grip_;
   command_ = o.command_;
   t_ = o.t_;
   reached_out_ = o.reached_out_;
@@ -58,6 +60,7 @@ void Controller::reset(const CpgState& start) {
   guide_.reset();
   reached_out_ = false;
   planner_.reset();
+  grip_.reset();
   refreshCpgParams();
   t_ = 0;
   calcCommand(0);
@@ -110,6 +113,7 @@ void Controller::calcCommand(double h) {
     command_.target_rate[n] = h > 0 ? (target - command_.target[n]) / h : 0.0;
     command_.target[n] = target;
   }
+  grip_.apply(command_);
 }
 
 void Controller::refreshCpgParams() {
@@ -153,6 +157,13 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   for (Hand hand : {Hand::Left, Hand::Right})
     reached_out_ = reached_out_ || decision_.getTask(hand).phase != DecisionLayer::TaskPhase::Idle;
   planner_.update(ctx, decision_, h);
+  std::array<bool, 2> onMark{}, inStance{};
+  for (int hi = 0; hi < 2; ++hi) {
+    const auto phase = decision_.getTask(static_cast<Hand>(hi)).phase;
+    onMark[hi] = phase == DecisionLayer::TaskPhase::Contact || phase == DecisionLayer::TaskPhase::Holding;
+    inStance[hi] = Cpg::inStance(cpg_state_[index(armOf(static_cast<Hand>(hi)))]);
+  }
+  grip_.update(*model_, params_->decision, sensors, onMark, inStance);
   calcCommand(h);
 }
 

@@ -8,6 +8,7 @@
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
 #include "control/HeadingControl.h"
+#include "control/StanceGrip.h"
 #include "control/StepPlanner.h"
 #include "control/Parameters.h"
 #include "model/RobotModel.h"
@@ -42,6 +43,7 @@ class Controller {
   const HeadingControl& heading() const { return heading_; }
   const CourseGuide& guide() const { return guide_; }
   const StepPlanner& planner() const { return planner_; }
+  const StanceGrip& grip() const { return grip_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }
   const ControllerParams& params() const { return *params_; }
@@ -62,6 +64,7 @@ class Controller {
   HeadingControl heading_;
   CourseGuide guide_;
   StepPlanner planner_;
+  StanceGrip grip_;
   JointCommand command_{};
   double t_ = 0;
   bool reached_out_ = false;  // a reach has started this run (the heading hold engages)

@@ -75,6 +75,13 @@ struct DecisionParams {
   bool anchor_stance = false;
   bool anchor_nominal = true;        // on: that IK uses the torso going straight on from touchdown; off: the measured torso
   double anchor_lead = 1;            // fraction of the primitive's lag (4/gamma x rate) the anchored goal leads by
+  // Fraction of the friction cone a hand planted on a mark may be pushed with by its shoulder
+  // flexion and abduction servos, touchdown to swing (control/StanceGrip.h; 0: off). 10
+  // seeded courses x 4 (seeds 1-40, planner and heading.follow_marks on): off, 124 of 320
+  // reached and 11 of 196 reaches slid <= 1 cm (median 2.45 cm); 0.2: 139, 129 of 193;
+  // 0.3: 164, 148 of 221; 0.4: 170, 158 of 219 (median 0.73 cm); 0.5: 166, 140 of 211; 0.7:
+  // 153; 1.0: 152, 45 of 201 and a fall. Flexion alone at 0.4: 175, 126 of 224.
+  double grip = 0.4;
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   // m: a target no posture inside the joint ranges meets exactly (a mark inward of the
   // abduction stop at 0: on seeded courses every mark 4-6 cm inward of its hand's track
