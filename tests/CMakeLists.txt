@@ -4,7 +4,8 @@ include(GoogleTest)
 # (test `control_links_alone` checks the binary; a Simbody or Lua include would not compile).
 set(CRAWLSIM_CONTROL_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cpg.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete.cpp
                            ${CMAKE_CURRENT_SOURCE_DIR}/test_mark_index.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_sensor_geometry.cpp
-                           ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_grip.cpp)
+                           ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_grip.cpp
+                           ${CMAKE_CURRENT_SOURCE_DIR}/test_hand_contact_edges.cpp)
 add_executable(crawlsim_control_tests ${CRAWLSIM_CONTROL_TESTS})
 target_link_libraries(crawlsim_control_tests PRIVATE crawlsim_control GTest::gtest GTest::gtest_main)
 target_compile_options(crawlsim_control_tests PRIVATE ${CRAWLSIM_WARNINGS})

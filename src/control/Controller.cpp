@@ -28,6 +28,7 @@ Controller::Controller(const Controller& o)
       guide_(o.guide_),
       planner_(o.planner_),
       grip_(o.grip_),
+      contact_edges_(o.contact_edges_),
       command_(o.command_),
       t_(o.t_),
       reached_out_(o.reached_out_) {}
@@ -45,6 +46,7 @@ Controller& Controller::operator=(const Controller& o) {
   guide_ = o.guide_;
   planner_ = o.planner_;
   grip_ = o.grip_;
+  contact_edges_ = o.contact_edges_;
   command_ = o.command_;
   t_ = o.t_;
   reached_out_ = o.reached_out_;
@@ -61,6 +63,7 @@ void Controller::reset(const CpgState& start) {
   reached_out_ = false;
   planner_.reset();
   grip_.reset();
+  contact_edges_.reset();
   refreshCpgParams();
   t_ = 0;
   calcCommand(0);
@@ -135,6 +138,15 @@ void Controller::advance(double h, const RobotSensors& sensors) {
     }
   }
   t_ = sensors.time;  // the physics clock (steps x h): no drift from summing h
+  DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
+  ctx.step = h;
+  std::array<bool, 2> inStance{};
+  std::array<double, 2> swingProgress{};
+  for (int hi = 0; hi < 2; ++hi) {
+    inStance[hi] = Cpg::inStance(cpg_state_[index(armOf(static_cast<Hand>(hi)))]);
+    swingProgress[hi] = decision_.calcSwingProgress(ctx, static_cast<Hand>(hi));
+  }
+  ctx.edges = &contact_edges_.update(sensors, inStance, swingProgress);
   const double yaw = std::atan2(sensors.torso_rotation(1, 0), sensors.torso_rotation(0, 0));
   // The heading is held once a reach has disturbed it (or always, heading.hold): before
   // the first reach the run is the plain crawl, so natural landings measured on a plain
@@ -145,9 +157,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   std::array<bool, 2> reaching{};
   for (int hi = 0; hi < 2; ++hi)
     reaching[hi] = decision_.getTask(static_cast<Hand>(hi)).phase != DecisionLayer::TaskPhase::Idle;
-  heading_.update(yaw, h, params_->heading.hold || reached_out_, guide_.update(sensors, decision_, reaching));
-  DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
-  ctx.step = h;
+  heading_.update(yaw, h, params_->heading.hold || reached_out_, guide_.update(sensors, decision_, reaching, *ctx.edges));
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {
       ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;
@@ -157,11 +167,10 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   for (Hand hand : {Hand::Left, Hand::Right})
     reached_out_ = reached_out_ || decision_.getTask(hand).phase != DecisionLayer::TaskPhase::Idle;
   planner_.update(ctx, decision_, h);
-  std::array<bool, 2> onMark{}, inStance{};
+  std::array<bool, 2> onMark{};
   for (int hi = 0; hi < 2; ++hi) {
     const auto phase = decision_.getTask(static_cast<Hand>(hi)).phase;
     onMark[hi] = phase == DecisionLayer::TaskPhase::Contact || phase == DecisionLayer::TaskPhase::Holding;
-    inStance[hi] = Cpg::inStance(cpg_state_[index(armOf(static_cast<Hand>(hi)))]);
   }
   grip_.update(*model_, params_->decision, sensors, onMark, inStance);
   calcCommand(h);

@@ -7,6 +7,7 @@
 #include "control/Cpg.h"
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
+#include "control/HandContactEdges.h"
 #include "control/HeadingControl.h"
 #include "control/StanceGrip.h"
 #include "control/StepPlanner.h"
@@ -65,6 +66,7 @@ class Controller {
   CourseGuide guide_;
   StepPlanner planner_;
   StanceGrip grip_;
+  HandContactDetector contact_edges_;
   JointCommand command_{};
   double t_ = 0;
   bool reached_out_ = false;  // a reach has started this run (the heading hold engages)

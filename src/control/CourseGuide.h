@@ -26,26 +26,25 @@ class CourseGuide {
 
   void reset() {
     lateral_ = {kNoOffset, kNoOffset};
-    was_touching_ = {};
     end_yaw_.reset();
   }
 
   // World yaw (rad) toward the look-ahead point of the marks still to take; once none lies
   // ahead, the direction the last marks in view ran in; none before a course was seen (or
   // with heading.follow_marks off). reaching[h]: hand h's arm carries a reach (its landing
-  // is not the natural one and is not averaged into its offset).
-  std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching) {
+  // is not the natural one and is not averaged into its offset). edges: this step's
+  // contact starts (every one, scuffs too, sets the offset).
+  std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching,
+                               const HandContactEdges& edges) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
     const Eigen::Vector2d fwd = calcTorsoForward(s);
     const Eigen::Vector2d left(-fwd.y(), fwd.x());
     for (int hi = 0; hi < 2; ++hi) {
-      const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
-      if (touching && !was_touching_[hi] && !reaching[hi]) {
+      if (edges.began[hi] && !reaching[hi]) {
         const double off = left.dot(s.contact[hi].point.head<2>() - torso);
         // An exponential mean over the landings (the first one sets it).
         lateral_[hi] = lateral_[hi] == kNoOffset ? off : lateral_[hi] + kOffsetWeight * (off - lateral_[hi]);
       }
-      was_touching_[hi] = touching;
     }
     if (!p_->follow_marks) return std::nullopt;
     // The torso-line point of each mark, the nearest first; the course is the polyline
@@ -125,7 +124,6 @@ class CourseGuide {
 
   const HeadingParams* p_;
   std::array<double, 2> lateral_{{kNoOffset, kNoOffset}};
-  std::array<bool, 2> was_touching_{};
   Eigen::Vector2d aim_ = Eigen::Vector2d::Zero();
   std::optional<double> end_yaw_;  // direction of the course's end, once one was seen
   std::vector<int> near_;  // marks near the torso, scratch

@@ -15,10 +15,7 @@ constexpr double kPassedBehind = 0.10;
 // Projected Gauss-Newton steps of the closest-posture IK: with a joint on its stop the
 // free two converge within a few; 30 leave < 1e-6 m of change on the course marks.
 constexpr int kNearestIkIterations = 30;
-// Swing progress past which a hand's first contact is its landing: earlier in swing a
-// touch is the lifting hand scuffing the ground (the lift fades in the last fifth).
-constexpr double kNaturalLandingProgress = 0.8;
-// ... and past which a reaching hand's contact is its touchdown on the mark: a reach
+// Swing progress past which a reaching hand's contact is its touchdown on the mark: a reach
 // aims the hand down in the second half of the swing, so it may land early.
 constexpr double kReachTouchdownProgress = 0.5;
 // m between a natural landing and its prediction beyond which the step was a stumble,
@@ -84,7 +81,6 @@ void DecisionLayer::reset() {
   velocity_avg_.setZero();
   for (auto& arm : landing_bias_) arm.fill(Eigen::Vector2d::Zero());
   pending_valid_ = {};
-  hand_down_ = {};
   for (auto& r : refused_this_swing_) r.clear();
   calibrated_steps_ = {};
   onset_cache_t_ = {-1, -1};
@@ -474,8 +470,7 @@ void DecisionLayer::update(const Context& given, double dt) {
     const bool swingStarted = was_stance_[hi] && !stance;
     was_stance_[hi] = stance;
     if (stance) refused_this_swing_[hi].clear();  // judged again next swing
-    const bool touchdownNow = contact.touching && !hand_down_[hi];
-    hand_down_[hi] = contact.touching;
+    const bool landedNow = ctx.edges && ctx.edges->landed[hi];
 
     // Landing calibration from natural steps only (no reach active for this hand): the
     // first prediction made in each tenth of the swing, against where the hand landed.
@@ -489,7 +484,7 @@ void DecisionLayer::update(const Context& given, double dt) {
           pending_valid_[hi][bin] = true;
         }
       }
-      if (touchdownNow && (stance || progress > kNaturalLandingProgress)) {
+      if (landedNow) {
         const Eigen::Vector2d point(contact.point.x(), contact.point.y());
         for (int bin = 0; bin < kBins; ++bin) {
           if (!pending_valid_[hi][bin]) continue;

@@ -12,6 +12,7 @@
 #include "control/Cpg.h"
 #include "control/Mark.h"
 #include "control/MarkIndex.h"
+#include "control/HandContactEdges.h"
 #include "control/Parameters.h"
 #include "control/SupportPolygon.h"
 #include "model/RobotSensors.h"
@@ -60,6 +61,9 @@ class DecisionLayer {
     // s, the step the CPG is advanced by (the control step): the stance-onset prediction's
     // copy integrates at it, reusing its last integration (StanceOnsetPredictor). 0: 2 ms.
     double step = 0;
+    // Where the hands' contacts began at this step (the controller's HandContactDetector);
+    // none when null.
+    const HandContactEdges* edges = nullptr;
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
@@ -169,7 +173,6 @@ class DecisionLayer {
   std::array<BinArray, 2> pending_prediction_{};
   std::array<std::array<bool, kBins>, 2> pending_valid_{};
   std::array<std::array<int, kBins>, 2> calibrated_steps_{};
-  std::array<bool, 2> hand_down_{};
   std::array<std::vector<int>, 2> refused_this_swing_{};  // marks the safety check refused
   static int progressBin(double progress);
   Eigen::Vector3d velocity_avg_ = Eigen::Vector3d::Zero();  // torso ground velocity, low-passed

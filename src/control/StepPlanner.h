@@ -27,7 +27,6 @@ class StepPlanner {
     last_td_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
     last_td_valid_ = {};
     stride_ = {kBaseStride, kBaseStride};
-    was_touching_ = {};
     onsets_ = {};
     scale_sum_ = {};
     scale_time_ = {};
@@ -49,15 +48,9 @@ class StepPlanner {
     // Measured stride of each hand at the base amplitude (consecutive touchdowns).
     bool onsetNow = false;
     for (int hi = 0; hi < 2; ++hi) {
-      // A touchdown: the hand's contact begins in stance (or the last fifth of swing; a
-      // touch earlier in swing is a scuff). Its contact point is where this step landed
-      // (the hand's position at the oscillator's stance onset lay up to ~0.1 m behind).
-      const Hand h = static_cast<Hand>(hi);
-      const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
-      const bool landed = touching && !was_touching_[hi] &&
-                          (Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]) || d.calcSwingProgress(ctx, h) > 0.8);
-      was_touching_[hi] = touching;
-      if (!landed) continue;
+      // A landing (HandContactEdges: not a scuff). Its contact point is where this step
+      // landed (the hand's position at the oscillator's stance onset lay up to ~0.1 m behind).
+      if (!(ctx.edges && ctx.edges->landed[hi])) continue;
       onsetNow = true;
       ++onsets_[hi];
       const Eigen::Vector2d p = s.contact[hi].point.head<2>();
@@ -162,7 +155,6 @@ class StepPlanner {
   std::array<Eigen::Vector2d, 2> last_td_{};
   std::array<bool, 2> last_td_valid_{};
   std::array<double, 2> stride_{{kBaseStride, kBaseStride}};
-  std::array<bool, 2> was_touching_{};
   std::array<int, 2> onsets_{};
   std::array<double, 2> scale_sum_{}, scale_time_{};  // integral of the factor, and time, since each hand's last landing
   double want_ = 1.0;

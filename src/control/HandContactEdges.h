@@ -1,0 +1,42 @@
+#pragma once
+// Where each hand's contact begins, found once per control step for the layers that read it:
+// the decision layer (landing calibration), the step planner (measured strides) and the
+// course guide (lateral offsets). Each of them used to keep its own copy of the last contact.
+// Header-only.
+#include <array>
+
+#include "model/RobotSensors.h"
+
+namespace crawlsim {
+
+// Swing progress past which a hand's first contact is its landing: earlier in swing a touch
+// is the lifting hand scuffing the ground (the lift fades in the last fifth).
+constexpr double kLandingSwingProgress = 0.8;
+
+struct HandContactEdges {
+  std::array<bool, 2> began{};   // the hand's contact began at this step
+  std::array<bool, 2> landed{};  // ... in stance or in the last fifth of swing: a landing, not a scuff
+};
+
+class HandContactDetector {
+ public:
+  void reset() { was_touching_ = {}, edges_ = {}; }
+  // in_stance[h], swing_progress[h]: hand h's arm oscillator (progress 0..1 in swing).
+  const HandContactEdges& update(const RobotSensors& s, const std::array<bool, 2>& in_stance,
+                                 const std::array<double, 2>& swing_progress) {
+    for (int hi = 0; hi < 2; ++hi) {
+      const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
+      edges_.began[hi] = touching && !was_touching_[hi];
+      edges_.landed[hi] = edges_.began[hi] && (in_stance[hi] || swing_progress[hi] > kLandingSwingProgress);
+      was_touching_[hi] = touching;
+    }
+    return edges_;
+  }
+  const HandContactEdges& get() const { return edges_; }
+
+ private:
+  std::array<bool, 2> was_touching_{};
+  HandContactEdges edges_;
+};
+
+}  // namespace crawlsim
