@@ -2,7 +2,7 @@
 -- left hand's natural landing in a plain crawl (near (1.460, 0.212) at t = 4.761 s). Widening
 -- decision.reach_distance lets the decision layer try it; without the check
 -- (decision.safety_check = false) the robot tips forward over the planted hand once the right
--- hand lifts, and falls at t = 5.463 s. With it the reach is refused ("skipped_unsafe": the
+-- hand lifts, and falls at t = 5.616 s. With it the reach is refused ("skipped_unsafe": the
 -- centre of mass would be 8.5 cm outside the support of mark and knees) and the robot
 -- crawls on. scenarios/sweeps/reach_safety.lua does this for 98 marks.
 local helpers = require "helpers"

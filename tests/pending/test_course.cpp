@@ -2,8 +2,11 @@
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
 // into the generator; a reach's slide from touchdown until its arm's swing begins):
-//   on the 3 ms implicit-contact default, courseParams() (planner on, heading.follow_marks on):
-//     31 of 80 reached, 2 of 49 reaches held within 1 cm (44 slid more than 1 cm on the ground), no fall,
+//   with the stance grip (decision.grip 0.4; main 8fa58b5), courseParams(): 40 of 80 reached;
+//     40 of 56 reaches slid <= 1 cm on the ground, 10 of 56 kept the centre within 1 cm while
+//     touching (the sphere rolls ~1 cm as the arm pivots), 0 of 56 until lift-off; no fall
+//   before it, on the 3 ms implicit-contact default (d2c5946), courseParams() (planner on,
+//     heading.follow_marks on): 31 of 80 reached, 2 of 49 reaches held within 1 cm (44 slid more than 1 cm on the ground), no fall,
 //     final headings within 15 deg
 //   on the old 2 ms explicit default (b29c1ba): courseParams() 29 of 80, 0 of 47 held; defaults 20 of 80;
 //     before the hip sway and the guide (d3c68c6) 20 of 80, within 14.9 deg
@@ -27,14 +30,15 @@ using namespace course;
 TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0;
+  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     int ok = 0;
     for (const auto& m : r.marks)
       if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
     reached += ok, total += static_cast<int>(r.marks.size());
-    for (const auto& reach : r.reaches) held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0;
+    for (const auto& reach : r.reaches)
+      held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0, shifted += reach.max_shift > 0.01 ? 1 : 0;
     reaches += static_cast<int>(r.reaches.size());
     EXPECT_FALSE(r.fell) << "seed " << seed;
     // The course runs along +x: the heading at the end within 15 deg of it.
@@ -45,7 +49,8 @@ TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
               held, reaches);
   // The bar is on the hand's centre (rolling and sliding); this says how many slid (the
   // contact's integrated slip velocity) more than 1 cm, for the report.
-  std::printf("[ measured ] %d of %d reaches slid more than 1 cm on the ground\n", slid, reaches);
+  std::printf("[ measured ] %d of %d reaches slid more than 1 cm on the ground; %d of %d moved their centre more than 1 cm while touching\n",
+              slid, reaches, shifted, reaches);
   EXPECT_GE(reached, 0.9 * total);
   ASSERT_GT(reaches, 0);
   EXPECT_GE(held, 0.95 * reaches);

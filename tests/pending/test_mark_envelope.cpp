@@ -4,7 +4,12 @@
 // Measured by copying this file to tests/ and running
 //   build/tests/crawlsim_tests --gtest_filter='MarkEnvelopePending.*'
 // (it runs `crawlsim sweep scenarios/sweeps/mark_envelope.lua --jobs 2 --quiet` and judges
-// every point with the oracle of tests/MarkEnvelope.h). On the 3 ms implicit-contact default:
+// every point with the oracle of tests/MarkEnvelope.h). With the stance grip (decision.grip
+// 0.4; main 8fa58b5):
+//   points 154, reached 47, misses outside 64, misses inside 43 (17 out of reach by, 15 IK,
+//   7 safety, 3 touched down off, 1 touched down then left the mark), fell 0; reached outside 1;
+//   exact-IK envelope: 21 inside.
+// Before it, on the 3 ms implicit-contact default (d2c5946):
 //   points 154, reached 35, misses outside 64, misses inside 55 (17 out of reach by, 15 IK,
 //   13 touched down then left the mark, 7 safety, 3 touched down off), fell 0; reached outside 1;
 //   exact-IK envelope: 30 inside.
