@@ -78,9 +78,9 @@ struct DecisionParams {
   // Fraction of the friction cone a hand planted on a mark may be pushed with by its shoulder
   // flexion and abduction servos, touchdown to swing (control/StanceGrip.h; 0: off). 10
   // seeded courses x 4 (seeds 1-40, planner and heading.follow_marks on): off, 124 of 320
-  // reached and 11 of 196 reaches slid <= 1 cm (median 2.45 cm); 0.2: 139, 129 of 193;
-  // 0.3: 164, 148 of 221; 0.4: 170, 158 of 219 (median 0.73 cm); 0.5: 166, 140 of 211; 0.7:
-  // 153; 1.0: 152, 45 of 201 and a fall. Flexion alone at 0.4: 175, 126 of 224.
+  // reached and 11 of 196 reaches slid <= 1 cm (median 2.45 cm); 0.2: 139, 128 of 193;
+  // 0.3: 164, 144 of 221; 0.4: 170, 157 of 219 (median 0.73 cm); 0.5: 166, 140 of 211; 0.7:
+  // 153; 1.0: 152, 44 of 201 and a fall. Flexion alone at 0.4: 175, 125 of 224.
   double grip = 0.4;
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   // m: a target no posture inside the joint ranges meets exactly (a mark inward of the
