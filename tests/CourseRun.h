@@ -35,6 +35,9 @@ struct Reach {
   // m, the hand centre from its touchdown point at the steps it touches the ground: where it
   // rests, without where it moves once its load is gone before the swing lifts it clear.
   double max_shift = 0;
+  // m, |integral of the slip velocity| from touchdown to the arm's stance onset: the skid of a
+  // hand that lands while its arm still swings forward (at 0.9-1.3 m/s on the ground).
+  double skid_before_stance = 0;
   int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
   double max_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
@@ -77,7 +80,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       start[h] = s.hand_position[h].head<2>();
       slip[h].setZero();
       slot[h] = static_cast<int>(r.reaches.size());
-      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0.0, 0, 0.0});
+      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0.0, 0.0, 0, 0.0});
       was_touching[h] = true;
     }
     for (int h = 0; h < 2; ++h) {
@@ -101,6 +104,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
       if (s.contact[h].touching) slip[h] += sim.getStepSize() * s.contact[h].slip_velocity.head<2>();
       reach.max_slip = std::max(reach.max_slip, slip[h].norm());
+      if (!in_stance[h]) reach.skid_before_stance = slip[h].norm();
       if (s.contact[h].touching) reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.yaw.push_back(yawOf(s));

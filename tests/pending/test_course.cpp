@@ -4,7 +4,8 @@
 // into the generator; a reach's slide from touchdown until its arm's swing begins):
 //   with the stance grip (decision.grip 0.4; main 8fa58b5), courseParams(): 40 of 80 reached;
 //     40 of 56 reaches slid <= 1 cm on the ground, 10 of 56 kept the centre within 1 cm while
-//     touching (the sphere rolls ~1 cm as the arm pivots), 0 of 56 until lift-off; no fall
+//     touching (the sphere rolls ~1 cm as the arm pivots), 0 of 56 until lift-off; no fall;
+//     5 of the 56 slid more than 1 cm before their arm's stance began (main 0fee763)
 //   before it, on the 3 ms implicit-contact default (d2c5946), courseParams() (planner on,
 //     heading.follow_marks on): 31 of 80 reached, 2 of 49 reaches held within 1 cm (44 slid more than 1 cm on the ground), no fall,
 //     final headings within 15 deg
@@ -30,7 +31,7 @@ using namespace course;
 TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0;
+  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     int ok = 0;
@@ -38,7 +39,8 @@ TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
       if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
     reached += ok, total += static_cast<int>(r.marks.size());
     for (const auto& reach : r.reaches)
-      held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0, shifted += reach.max_shift > 0.01 ? 1 : 0;
+      held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0, shifted += reach.max_shift > 0.01 ? 1 : 0,
+      skidded += reach.skid_before_stance > 0.01 ? 1 : 0;
     reaches += static_cast<int>(r.reaches.size());
     EXPECT_FALSE(r.fell) << "seed " << seed;
     // The course runs along +x: the heading at the end within 15 deg of it.
@@ -51,6 +53,8 @@ TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
   // contact's integrated slip velocity) more than 1 cm, for the report.
   std::printf("[ measured ] %d of %d reaches slid more than 1 cm on the ground; %d of %d moved their centre more than 1 cm while touching\n",
               slid, reaches, shifted, reaches);
+  // The part of it that lands with the arm still swinging forward (before its stance onset).
+  std::printf("[ measured ] %d of %d reaches slid more than 1 cm before their arm's stance began\n", skidded, reaches);
   EXPECT_GE(reached, 0.9 * total);
   ASSERT_GT(reaches, 0);
   EXPECT_GE(held, 0.95 * reaches);

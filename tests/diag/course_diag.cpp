@@ -1,0 +1,171 @@
+// NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): a diagnostic harness for
+// issue 12's courses, asserting nothing. Copy it to tests/test_zz_diag.cpp and run
+//   build/tests/crawlsim_tests --gtest_filter='Diag.Courses'
+// Environment: DIAG_S0 / DIAG_S1 the seeds (1 / 40), DIAG_PARAMS "group.name=value,..." over
+// course::courseParams() (DIAG_DEFAULT: over the defaults), DIAG_VERBOSE a line per miss.
+//   Diag.Courses: marks reached within 3 cm, reaches slid <= 1 cm, falls, and the misses by
+//     reason (seeds 1-40 take ~7 s);
+//   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
+//     in the heading frame, with the mark's offset outward of its hand's natural track;
+//   Diag.SkidTrace: one hand's contact, joint rates and torso speed step by step from
+//     DIAG_T (s) on DIAG_SEED's course (DIAG_HAND 0 left, 1 right).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "CourseRun.h"  // from tests/, where it is copied to run
+#include "params/ParamRegistry.h"
+
+namespace crawlsim {
+namespace {
+using namespace course;
+
+int envInt(const char* n, int d) {
+  const char* v = std::getenv(n);
+  return v ? std::atoi(v) : d;
+}
+
+ControllerParams diagParams() {
+  ControllerParams p = std::getenv("DIAG_DEFAULT") ? ControllerParams{} : courseParams();
+  const char* s = std::getenv("DIAG_PARAMS");
+  if (!s) return p;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('='), dot = item.find('.');
+    const std::string g = item.substr(0, dot), n = item.substr(dot + 1, eq - dot - 1), v = item.substr(eq + 1);
+    const ParamSpec* spec = findParam(g, n);
+    if (!spec) {
+      ADD_FAILURE() << "no parameter " << item;
+      continue;
+    }
+    const std::string err = spec->isBoolean() ? setParam(p, *spec, v == "true") : setParam(p, *spec, std::stod(v));
+    if (!err.empty()) ADD_FAILURE() << err;
+  }
+  return p;
+}
+
+// The kind of a miss, from explainMiss's wording.
+std::string reasonClass(const std::string& r) {
+  if (r.empty()) return "reached, touched down > 3 cm off";
+  for (const char* k : {"inverse kinematics", "safety", "out of reach by", "never near", "left the mark", "touched down",
+                        "swing began", "never judged"})
+    if (r.find(k) != std::string::npos) return k;
+  return r.substr(0, 40);
+}
+
+TEST(Diag, Courses) {
+  const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
+  const ControllerParams p = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  int reached = 0, total = 0, reaches = 0, slid1 = 0, falls = 0, slidOver = 0, skidMost = 0, skidAlone = 0;
+  std::map<std::string, int> why;
+  for (int seed = s0; seed <= s1; ++seed) {
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p);
+    for (const auto& m : r.marks) {
+      const bool ok = m.reached && m.error_m && *m.error_m <= 0.03;
+      reached += ok;
+      ++total;
+      if (ok) continue;
+      ++why[reasonClass(explainMiss(m, p.decision.reach_distance))];
+      if (std::getenv("DIAG_VERBOSE"))
+        std::printf("seed %d %s: %s\n", seed, m.id.c_str(), explainMiss(m, p.decision.reach_distance).c_str());
+    }
+    for (const auto& q : r.reaches) {
+      slid1 += q.max_slip <= 0.01, ++reaches;
+      if (q.max_slip > 0.01)
+        ++slidOver, skidMost += q.skid_before_stance > 0.5 * q.max_slip, skidAlone += q.skid_before_stance > 0.01;
+    }
+    falls += r.fell;
+  }
+  std::printf("[ diag ] seeds %d-%d: %d of %d reached; %d of %d slid<=1cm; falls %d\n", s0, s1, reached, total, slid1,
+              reaches, falls);
+  std::printf("[ diag ] of %d slid > 1 cm: %d mostly before the arm's stance onset, %d over 1 cm before it\n", slidOver,
+              skidMost, skidAlone);
+  for (const auto& [k, v] : why) std::printf("[ diag ]   %3d %s\n", v, k.c_str());
+}
+
+}  // namespace
+}  // namespace crawlsim
+
+namespace crawlsim {
+namespace {
+using namespace course;
+// Touchdown error vectors (contact point - mark) in the torso's heading frame: forward, outward.
+TEST(Diag, TouchdownErrors) {
+  const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
+  const ControllerParams p0 = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  std::vector<std::array<double, 5>> rows;  // fwd, out, dist, hand
+  for (int seed = s0; seed <= s1; ++seed) {
+    ControllerParams params = p0;
+    Simulation sim(model(), &params, PhysicsOptions{});
+    sim.initialize();
+    for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+    const long n = std::lround(25.0 / sim.getStepSize());
+    for (long k = 0; k < n; ++k) {
+      sim.step();
+      const auto& s = sim.getSensors();
+      for (const auto& e : sim.controller().decision().takeEvents()) {
+        if (e.kind != ReachEvent::Kind::Touchdown) continue;
+        const int h = static_cast<int>(e.hand);
+        const int mi = sim.controller().decision().findMark(e.mark);
+        const Mark& m = sim.controller().decision().marks()[mi];
+        const Eigen::Vector2d d = s.contact[h].point.head<2>() - Eigen::Vector2d(m.x, m.y);
+        const double yaw = yawOf(s);
+        const double f = std::cos(yaw) * d.x() + std::sin(yaw) * d.y();
+        double l = -std::sin(yaw) * d.x() + std::cos(yaw) * d.y();
+        const double out = h == 0 ? l : -l;
+        const double moff = (m.y - (h == 0 ? leftY : rightY)) * (h == 0 ? 1 : -1);
+        rows.push_back({f, out, d.norm(), double(h), moff});
+      }
+    }
+  }
+  int n2 = 0; double sf = 0, so = 0, sf2 = 0, so2 = 0;
+  for (auto& r : rows) {
+    sf += r[0], so += r[1];
+    if (r[2] > 0.02) ++n2, sf2 += r[0], so2 += r[1];
+    if (std::getenv("DIAG_VERBOSE")) std::printf("td fwd %+.3f out %+.3f dist %.3f hand %d markout %+.3f\n", r[0], r[1], r[2], int(r[3]), r[4]);
+  }
+  std::printf("[ diag ] %zu touchdowns: mean fwd %+.4f out %+.4f; %d beyond 2 cm: mean fwd %+.4f out %+.4f\n", rows.size(),
+              sf / rows.size(), so / rows.size(), n2, sf2 / std::max(1, n2), so2 / std::max(1, n2));
+}
+}  // namespace
+}  // namespace crawlsim
+
+namespace crawlsim {
+namespace {
+using namespace course;
+TEST(Diag, SkidTrace) {
+  const int seed = envInt("DIAG_SEED", 5);
+  const double tw = std::atof(std::getenv("DIAG_T") ? std::getenv("DIAG_T") : "4.70");
+  const int h = envInt("DIAG_HAND", 0);
+  ControllerParams params = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+  const long steps = std::lround((tw + 0.2) / sim.getStepSize());
+  const int fl = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Flex), el = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Distal),
+            ab = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Abd);
+  for (long k = 0; k < steps; ++k) {
+    sim.step();
+    const auto& s = sim.getSensors();
+    if (s.time < tw) continue;
+    const auto& c = s.contact[h];
+    const bool st = Cpg::inStance(sim.controller().getCpgState()[index(armOf(static_cast<Hand>(h)))]);
+    std::printf("t %.3f touch %d st %d fn %6.1f slip %+.3f %+.3f hand %.3f %.3f %.3f qd fl %+.2f ab %+.2f el %+.2f torso_vx %+.3f\n", s.time,
+                c.touching, st, c.normal_force, c.slip_velocity.x(), c.slip_velocity.y(), s.hand_position[h].x(), s.hand_position[h].y(),
+                s.hand_position[h].z(), s.qdot[fl], s.qdot[ab], s.qdot[el], s.torso_velocity.x());
+  }
+}
+}  // namespace
+}  // namespace crawlsim
