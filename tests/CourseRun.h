@@ -28,6 +28,8 @@ struct Reach {
   std::string mark;      // the mark's id
   Hand hand = Hand::Left;
   double t = 0;          // s, touchdown
+  Eigen::Vector2d contact = Eigen::Vector2d::Zero();  // ground (x, y) of the contact point at touchdown
+  double yaw = 0;        // rad, the torso's heading at touchdown
   double max_slide = 0;  // m, the hand centre from its touchdown point until the hand leaves the ground
   // m, the largest |integral of the contact's slip velocity| over the same time: how far the
   // hand slid on the ground, without how far the sphere rolled (max_slide has both).
@@ -80,7 +82,10 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       start[h] = s.hand_position[h].head<2>();
       slip[h].setZero();
       slot[h] = static_cast<int>(r.reaches.size());
-      r.reaches.push_back({e.mark, e.hand, s.time, 0.0, 0.0, 0.0, 0.0, 0, 0.0});
+      Reach reach;
+      reach.mark = e.mark, reach.hand = e.hand, reach.t = s.time;
+      reach.contact = s.contact[h].point.head<2>(), reach.yaw = yawOf(s);
+      r.reaches.push_back(reach);
       was_touching[h] = true;
     }
     for (int h = 0; h < 2; ++h) {

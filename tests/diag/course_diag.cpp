@@ -91,41 +91,27 @@ TEST(Diag, Courses) {
   for (const auto& [k, v] : why) std::printf("[ diag ]   %3d %s\n", v, k.c_str());
 }
 
-}  // namespace
-}  // namespace crawlsim
 
-namespace crawlsim {
-namespace {
-using namespace course;
 // Touchdown error vectors (contact point - mark) in the torso's heading frame: forward, outward.
 TEST(Diag, TouchdownErrors) {
   const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
-  const ControllerParams p0 = diagParams();
+  const ControllerParams p = diagParams();
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  std::vector<std::array<double, 5>> rows;  // fwd, out, dist, hand
+  std::vector<std::array<double, 5>> rows;  // forward, outward, distance, hand, the mark's offset outward of its track
   for (int seed = s0; seed <= s1; ++seed) {
-    ControllerParams params = p0;
-    Simulation sim(model(), &params, PhysicsOptions{});
-    sim.initialize();
-    for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
-    const long n = std::lround(25.0 / sim.getStepSize());
-    for (long k = 0; k < n; ++k) {
-      sim.step();
-      const auto& s = sim.getSensors();
-      for (const auto& e : sim.controller().decision().takeEvents()) {
-        if (e.kind != ReachEvent::Kind::Touchdown) continue;
-        const int h = static_cast<int>(e.hand);
-        const int mi = sim.controller().decision().findMark(e.mark);
-        const Mark& m = sim.controller().decision().marks()[mi];
-        const Eigen::Vector2d d = s.contact[h].point.head<2>() - Eigen::Vector2d(m.x, m.y);
-        const double yaw = yawOf(s);
-        const double f = std::cos(yaw) * d.x() + std::sin(yaw) * d.y();
-        double l = -std::sin(yaw) * d.x() + std::cos(yaw) * d.y();
-        const double out = h == 0 ? l : -l;
-        const double moff = (m.y - (h == 0 ? leftY : rightY)) * (h == 0 ? 1 : -1);
-        rows.push_back({f, out, d.norm(), double(h), moff});
-      }
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p);
+    for (const auto& q : r.reaches) {
+      const Mark* m = nullptr;
+      for (const auto& k : r.marks)
+        if (k.id == q.mark) m = &k;
+      if (!m) continue;
+      const int h = static_cast<int>(q.hand);
+      const double side = h == 0 ? 1 : -1;
+      const Eigen::Vector2d d = q.contact - Eigen::Vector2d(m->x, m->y);
+      const double f = std::cos(q.yaw) * d.x() + std::sin(q.yaw) * d.y();
+      const double out = side * (-std::sin(q.yaw) * d.x() + std::cos(q.yaw) * d.y());
+      rows.push_back({f, out, d.norm(), double(h), side * (m->y - (h == 0 ? leftY : rightY))});
     }
   }
   int n2 = 0; double sf = 0, so = 0, sf2 = 0, so2 = 0;
@@ -137,12 +123,7 @@ TEST(Diag, TouchdownErrors) {
   std::printf("[ diag ] %zu touchdowns: mean fwd %+.4f out %+.4f; %d beyond 2 cm: mean fwd %+.4f out %+.4f\n", rows.size(),
               sf / rows.size(), so / rows.size(), n2, sf2 / std::max(1, n2), so2 / std::max(1, n2));
 }
-}  // namespace
-}  // namespace crawlsim
 
-namespace crawlsim {
-namespace {
-using namespace course;
 TEST(Diag, SkidTrace) {
   const int seed = envInt("DIAG_SEED", 5);
   const double tw = std::atof(std::getenv("DIAG_T") ? std::getenv("DIAG_T") : "4.70");
