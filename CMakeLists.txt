@@ -61,6 +61,11 @@ endif()
 if(CRAWLSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 prints -Warray-bounds (Simbody's Row/Vec indexing) and -Wmaybe-uninitialized
+  # (libstdc++'s std::regex) on those headers inlined into ours under this instrumentation
+  # only: the Release build with the same warning flags prints none. 161 of them buried any
+  # warning of our own in the sanitizer build's log.
+  add_compile_options(-Wno-array-bounds -Wno-maybe-uninitialized)
 endif()
 
 # The layers, one target each, dependencies one way (bottom first). Each folder is one
