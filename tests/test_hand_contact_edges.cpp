@@ -17,7 +17,8 @@ RobotSensors touching(bool left, bool right) {
 TEST(HandContactEdges, ABeginningIsTheFirstTouchingStepAndALandingIsNotAScuff) {
   HandContactDetector d;
   const std::array<bool, 2> stance{true, false};
-  const std::array<double, 2> progress{-1.0, 0.3};  // the right hand early in its swing
+  const std::array<double, 2> swing{-1.0, 0.3};  // the right hand early in its swing
+  const auto progress = [&swing](int h) { return swing[h]; };
   auto e = d.update(touching(true, true), stance, progress);
   EXPECT_TRUE(e.began[0]);
   EXPECT_TRUE(e.landed[0]);
@@ -28,10 +29,10 @@ TEST(HandContactEdges, ABeginningIsTheFirstTouchingStepAndALandingIsNotAScuff) {
   EXPECT_FALSE(e.began[1]);
   e = d.update(touching(false, false), stance, progress);
   EXPECT_FALSE(e.began[0] || e.began[1] || e.landed[0] || e.landed[1]);
-  e = d.update(touching(false, true), {false, false}, {0.5, kLandingSwingProgress + 0.01});
+  const std::array<double, 2> late{0.5, kLandingSwingProgress + 0.01};
+  e = d.update(touching(false, true), {false, false}, [&late](int h) { return late[h]; });
   EXPECT_TRUE(e.began[1]);
   EXPECT_TRUE(e.landed[1]);  // late in swing: a landing
-  EXPECT_EQ(&d.get(), &d.update(touching(false, true), stance, progress));
   d.reset();
   EXPECT_TRUE(d.update(touching(false, true), stance, progress).began[1]);  // reset forgets the last contact
 }

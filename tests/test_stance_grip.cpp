@@ -39,8 +39,8 @@ TEST(StanceGrip, BoundIsTheErrorWhoseTorquePushesTheHandWithGripTimesTheFriction
   p.grip = 0.4;
   const double pitch = -0.2, torsoZ = 0.25, fn = 60;
   const RobotSensors s = handDown(fn, torsoZ, pitch);
-  StanceGrip grip;
-  grip.update(m, p, s, {true, true}, {true, true});
+  StanceGrip grip(m);
+  grip.update(p, s, {true, true}, {true, true});
   // The shoulder sits shoulder_height along the pitched torso's x axis: z = torsoZ - h sin(pitch).
   const double lever = torsoZ - m.torso.shoulder_height * std::sin(pitch);
   for (Hand h : {Hand::Left, Hand::Right})
@@ -56,8 +56,8 @@ TEST(StanceGrip, ClampsTheShoulderAboutTheMeasuredAngleAndLeavesTheRest) {
   DecisionParams p;
   p.grip = 0.4;
   const RobotSensors s = handDown(60, 0.25, 0.0);
-  StanceGrip grip;
-  grip.update(m, p, s, {true, false}, {true, true});  // the left hand on a mark only
+  StanceGrip grip(m);
+  grip.update(p, s, {true, false}, {true, true});  // the left hand on a mark only
   JointCommand c;
   for (int n = 0; n < kNumJoints; ++n) c.target[n] = s.q[n] - 0.5, c.target_rate[n] = 7.0;
   const JointCommand before = c;
@@ -86,22 +86,22 @@ TEST(StanceGrip, HoldsFromTouchdownOnAMarkToTheSwingAndNeverWhenOff) {
   const RobotModel m = gripModel();
   DecisionParams p;
   p.grip = 0.4;
-  StanceGrip grip;
-  grip.update(m, p, handDown(0, 0.25, 0), {true, false}, {true, true});
+  StanceGrip grip(m);
+  grip.update(p, handDown(0, 0.25, 0), {true, false}, {true, true});
   EXPECT_FALSE(grip.isGripping(Hand::Left));  // on its mark's task, not yet down
-  grip.update(m, p, handDown(50, 0.25, 0), {true, false}, {true, true});
+  grip.update(p, handDown(50, 0.25, 0), {true, false}, {true, true});
   EXPECT_TRUE(grip.isGripping(Hand::Left));
   EXPECT_FALSE(grip.isGripping(Hand::Right));  // no mark
-  grip.update(m, p, handDown(0, 0.25, 0), {false, false}, {true, true});
+  grip.update(p, handDown(0, 0.25, 0), {false, false}, {true, true});
   EXPECT_TRUE(grip.isGripping(Hand::Left));  // task released after the touch time, load gone: still in stance
   EXPECT_EQ(grip.getBound(Hand::Left, LimbJoint::Flex), 0.0);  // no load, no push
-  grip.update(m, p, handDown(50, 0.25, 0), {false, false}, {false, true});
+  grip.update(p, handDown(50, 0.25, 0), {false, false}, {false, true});
   EXPECT_FALSE(grip.isGripping(Hand::Left));  // the swing began
-  grip.update(m, p, handDown(50, 0.25, 0), {false, false}, {true, true});
+  grip.update(p, handDown(50, 0.25, 0), {false, false}, {true, true});
   EXPECT_FALSE(grip.isGripping(Hand::Left));  // the next stance without a mark
 
   p.grip = 0;
-  grip.update(m, p, handDown(50, 0.25, 0), {true, true}, {true, true});
+  grip.update(p, handDown(50, 0.25, 0), {true, true}, {true, true});
   EXPECT_FALSE(grip.isGripping(Hand::Left));
   EXPECT_FALSE(grip.isGripping(Hand::Right));
 }

@@ -12,7 +12,8 @@ Controller::Controller(const RobotModel& model, ControllerParams* params)
       decision_(model, params),
       heading_(&params->heading),
       guide_(&params->heading),
-      planner_(&params->planner) {
+      planner_(&params->planner),
+      grip_(model) {
   reset(Cpg::trotStart(params->cpg));
 }
 
@@ -141,12 +142,9 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   DecisionLayer::Context ctx{t_, &sensors, &cpg_state_, &cpg_, {}};
   ctx.step = h;
   std::array<bool, 2> inStance{};
-  std::array<double, 2> swingProgress{};
-  for (int hi = 0; hi < 2; ++hi) {
-    inStance[hi] = Cpg::inStance(cpg_state_[index(armOf(static_cast<Hand>(hi)))]);
-    swingProgress[hi] = decision_.calcSwingProgress(ctx, static_cast<Hand>(hi));
-  }
-  ctx.edges = &contact_edges_.update(sensors, inStance, swingProgress);
+  for (int hi = 0; hi < 2; ++hi) inStance[hi] = Cpg::inStance(cpg_state_[index(armOf(static_cast<Hand>(hi)))]);
+  ctx.edges = &contact_edges_.update(sensors, inStance,
+                                     [&](int hi) { return decision_.calcSwingProgress(ctx, static_cast<Hand>(hi)); });
   const double yaw = std::atan2(sensors.torso_rotation(1, 0), sensors.torso_rotation(0, 0));
   // The heading is held once a reach has disturbed it (or always, heading.hold): before
   // the first reach the run is the plain crawl, so natural landings measured on a plain
@@ -172,7 +170,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
     const auto phase = decision_.getTask(static_cast<Hand>(hi)).phase;
     onMark[hi] = phase == DecisionLayer::TaskPhase::Contact || phase == DecisionLayer::TaskPhase::Holding;
   }
-  grip_.update(*model_, params_->decision, sensors, onMark, inStance);
+  grip_.update(params_->decision, sensors, onMark, inStance);
   calcCommand(h);
 }
 

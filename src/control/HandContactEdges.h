@@ -21,18 +21,19 @@ struct HandContactEdges {
 class HandContactDetector {
  public:
   void reset() { was_touching_ = {}, edges_ = {}; }
-  // in_stance[h], swing_progress[h]: hand h's arm oscillator (progress 0..1 in swing).
+  // in_stance[h]: hand h's arm oscillator is in stance; swing_progress(h): its progress
+  // 0..1 through the swing, asked only when a contact begins in swing (it costs a phase).
+  template <class SwingProgress>
   const HandContactEdges& update(const RobotSensors& s, const std::array<bool, 2>& in_stance,
-                                 const std::array<double, 2>& swing_progress) {
+                                 SwingProgress&& swing_progress) {
     for (int hi = 0; hi < 2; ++hi) {
       const bool touching = s.contact[hi].touching;  // LeftHand, RightHand are sites 0, 1
       edges_.began[hi] = touching && !was_touching_[hi];
-      edges_.landed[hi] = edges_.began[hi] && (in_stance[hi] || swing_progress[hi] > kLandingSwingProgress);
+      edges_.landed[hi] = edges_.began[hi] && (in_stance[hi] || swing_progress(hi) > kLandingSwingProgress);
       was_touching_[hi] = touching;
     }
     return edges_;
   }
-  const HandContactEdges& get() const { return edges_; }
 
  private:
   std::array<bool, 2> was_touching_{};

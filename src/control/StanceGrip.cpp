@@ -13,8 +13,13 @@ constexpr LimbJoint kGripped[2] = {LimbJoint::Flex, LimbJoint::Abd};
 constexpr double kMinLever = 0.05;
 }  // namespace
 
-void StanceGrip::update(const RobotModel& model, const DecisionParams& p, const RobotSensors& sensors,
-                        const std::array<bool, 2>& on_mark, const std::array<bool, 2>& in_stance) {
+StanceGrip::StanceGrip(const RobotModel& model)
+    : model_(&model),
+      shoulder_{calcArmGeometry(model, Hand::Left).shoulder, calcArmGeometry(model, Hand::Right).shoulder} {}
+
+void StanceGrip::update(const DecisionParams& p, const RobotSensors& sensors, const std::array<bool, 2>& on_mark,
+                        const std::array<bool, 2>& in_stance) {
+  const RobotModel& model = *model_;
   for (int hi = 0; hi < 2; ++hi) {
     HandGrip& g = hands_[hi];
     const ContactReading& c = sensors.contact[hi];  // sites 0, 1 are the hands
@@ -24,8 +29,7 @@ void StanceGrip::update(const RobotModel& model, const DecisionParams& p, const 
     // Both axes are about level through stance: a horizontal force at the contact acts on
     // them through the shoulder's height above it.
     const Hand hand = static_cast<Hand>(hi);
-    const ArmGeometry arm = calcArmGeometry(model, hand);
-    const Eigen::Vector3d shoulder = sensors.torso_position + sensors.torso_rotation * arm.shoulder;
+    const Eigen::Vector3d shoulder = sensors.torso_position + sensors.torso_rotation * shoulder_[hi];
     const double lever = std::max(shoulder.z() - c.point.z(), kMinLever);
     const double torque = p.grip * model.contact.friction * c.normal_force * lever;
     for (int j = 0; j < 2; ++j) {

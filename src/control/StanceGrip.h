@@ -18,11 +18,12 @@ namespace crawlsim {
 
 class StanceGrip {
  public:
+  explicit StanceGrip(const RobotModel& model);
   void reset() { hands_ = {}; }
   // After the decision layer's update at the sensors' time: on_mark[h] = hand h's task is in
   // contact with (or holding) its mark, in_stance[h] = its arm's oscillator is in stance.
-  void update(const RobotModel& model, const DecisionParams& p, const RobotSensors& sensors,
-              const std::array<bool, 2>& on_mark, const std::array<bool, 2>& in_stance);
+  void update(const DecisionParams& p, const RobotSensors& sensors, const std::array<bool, 2>& on_mark,
+              const std::array<bool, 2>& in_stance);
   // Bounds the gripping hands' shoulder targets in a command built from the primitives.
   void apply(JointCommand& command) const;
 
@@ -35,6 +36,8 @@ class StanceGrip {
     bool gripping = false;
     std::array<double, 2> bound{}, q{}, qdot{};  // flexion, abduction
   };
+  const RobotModel* model_;
+  std::array<Eigen::Vector3d, 2> shoulder_;  // torso frame, each hand's shoulder (the arm's geometry)
   std::array<HandGrip, 2> hands_{};
 };
 
