@@ -300,6 +300,36 @@ TEST(Controller, MissedMarkHasAReasonAndAnEvent) {
   EXPECT_GT(m.closest_landing_m, params.decision.reach_distance);
 }
 
+// A mark the arm cannot reach says which way it fell short: 8 cm inward of the left hand's
+// natural landing (inside its shoulder's line: abduction cannot go below 0) is refused by
+// the IK, and the reason splits the distance to the closest natural landing into along
+// and across the heading; the two make up that distance.
+TEST(Controller, AnInwardMarkOutOfTheArmsReachSaysInward) {
+  ControllerParams params;
+  Simulation plain(defaultModel(), &params, PhysicsOptions{});
+  plain.initialize();
+  for (long k = 0, n = stepsFor(plain, 6.0); k < n; ++k) plain.step();
+  Eigen::Vector2d landing = Eigen::Vector2d::Zero();
+  bool found = false;
+  for (const auto& td : plain.metrics().touchdowns())
+    if (!found && td.limb == "left_arm" && td.t > 4.5) landing = {td.x, td.y}, found = true;
+  ASSERT_TRUE(found);
+  Simulation sim(defaultModel(), &params, PhysicsOptions{});
+  sim.initialize();
+  Mark in;
+  in.id = "in", in.hand = Hand::Left, in.x = landing.x(), in.y = landing.y() - 0.08;
+  sim.controller().decision().addMark(in);
+  for (long k = 0, n = stepsFor(sim, 8.0); k < n; ++k) sim.step();
+  const Mark& m = sim.controller().decision().marks()[0];
+  const std::string reason = explainMiss(m, params.decision.reach_distance);
+  std::printf("[ measured ] reason: %s\n", reason.c_str());
+  EXPECT_FALSE(m.reached);
+  EXPECT_NE(reason.find("inverse kinematics"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("inward"), std::string::npos) << reason;
+  EXPECT_NEAR(m.closest_outward_m, -0.08, 0.02);
+  EXPECT_NEAR(std::hypot(m.closest_ahead_m, m.closest_outward_m), m.closest_landing_m, 1e-9);
+}
+
 }  // namespace
 }  // namespace crawlsim
 

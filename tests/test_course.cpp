@@ -202,5 +202,43 @@ TEST(Course, AHandOnAMarkOnItsNaturalLandingDoesNotSlide) {
   }
 }
 
+// The step planner measures the strides ahead of a hand from its last landing. A landing
+// that carried a reach lies where the arm put it (here 5 cm behind the rhythm's), and the
+// next landings follow the rhythm, not the reach: a mark three natural strides beyond the
+// natural landing is three strides away, not four. Both marks for the left hand, the
+// planner on and the course guide off (so the heading is the plain hold's).
+TEST(Course, APlanAfterAReachStartsFromTheNaturalLanding) {
+  ControllerParams params;
+  Simulation plain(model(), &params, PhysicsOptions{});
+  plain.initialize();
+  for (long k = 0, n = std::lround(9.0 / plain.getStepSize()); k < n; ++k) plain.step();
+  std::vector<Eigen::Vector2d> left;  // the left hand's landings after 4.5 s
+  for (const auto& td : plain.metrics().touchdowns())
+    if (td.limb == "left_arm" && td.t > 4.5) left.emplace_back(td.x, td.y);
+  ASSERT_GE(left.size(), 3u);
+  const double stride = left[1].x() - left[0].x();
+  Mark a, b;
+  a.id = "a", a.hand = Hand::Left, a.x = left[0].x() - 0.05, a.y = left[0].y();
+  b.id = "b", b.hand = Hand::Left, b.x = left[0].x() + 3 * stride, b.y = left[0].y();
+  params.planner.enabled = true;
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  sim.controller().decision().addMark(a);
+  sim.controller().decision().addMark(b);
+  int stepsPlanned = -1;
+  for (long k = 0, n = std::lround(14.0 / sim.getStepSize()); k < n && stepsPlanned < 0; ++k) {
+    sim.step();
+    const Mark& ma = sim.controller().decision().marks()[0];
+    const auto& plan = sim.controller().planner().getPlan();
+    // The first plan made after mark a's touchdown.
+    if (ma.touchdown_s && sim.getSensors().time > *ma.touchdown_s && plan.mark == 1) stepsPlanned = plan.steps;
+  }
+  const Mark& ma = sim.controller().decision().marks()[0];
+  ASSERT_TRUE(ma.touchdown_s) << "mark a: " << explainMiss(ma, params.decision.reach_distance);
+  std::printf("[ measured ] natural stride %.3f m; after the reach 5 cm behind the landing, mark b planned %d strides ahead\n",
+              stride, stepsPlanned);
+  EXPECT_EQ(stepsPlanned, 3);
+}
+
 }  // namespace
 }  // namespace crawlsim

@@ -341,6 +341,10 @@ void DecisionLayer::trackClosestLanding(const Context& ctx, Mark& m, Hand h) {
   const double d = std::hypot(landing.x() - m.x, landing.y() - m.y);
   if (m.closest_landing_m >= 0 && d >= m.closest_landing_m) return;
   m.closest_landing_m = d;
+  const Eigen::Vector2d fwd = calcTorsoForward(*ctx.sensors);
+  const Eigen::Vector2d rel(m.x - landing.x(), m.y - landing.y());
+  m.closest_ahead_m = fwd.dot(rel);
+  m.closest_outward_m = (h == Hand::Left ? 1.0 : -1.0) * (fwd.x() * rel.y() - fwd.y() * rel.x());
   // explainMiss reads the IK only for a closest landing within reach: solved only then.
   m.ik_reachable_at_closest = d <= p_->decision.reach_distance && solveReachIk(h, calcMarkInTorso(ctx, m, h)).reachable;
 }

@@ -1,5 +1,6 @@
 #pragma once
 // A mark on the ground to put a hand on, and what became of it.
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -26,6 +27,9 @@ struct Mark {
   // ends without it or the robot passes it; explainMiss() words the rest.
   std::string miss;
   double closest_landing_m = -1;  // closest the chosen hand's predicted natural landing came (< 0: never judged)
+  // The mark from that closest landing, along the torso's heading (> 0 ahead) and across it
+  // (> 0 outward, away from the body's axis on the hand's side): which way the arm fell short.
+  double closest_ahead_m = 0, closest_outward_m = 0;
   bool ik_reachable_at_closest = false;
   double last_margin_m = 0;       // support margin of the last safety refusal
   bool passed = false;            // left behind both hands unreached ("missed" event)
@@ -51,8 +55,10 @@ inline std::string explainMiss(const Mark& m, double reach_distance) {
     return text;
   }
   if (!m.ik_reachable_at_closest) {
-    std::snprintf(text, sizeof text, "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing",
-                  m.closest_landing_m);
+    std::snprintf(text, sizeof text,
+                  "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing (%.3f m %s, %.3f m %s)",
+                  m.closest_landing_m, std::abs(m.closest_ahead_m), m.closest_ahead_m >= 0 ? "ahead" : "behind",
+                  std::abs(m.closest_outward_m), m.closest_outward_m >= 0 ? "outward" : "inward");
     return text;
   }
   return "not taken (a rule declined it)";

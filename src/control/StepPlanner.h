@@ -26,6 +26,7 @@ class StepPlanner {
     plan_ = Plan{};
     last_td_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
     last_td_valid_ = {};
+    last_reach_ = {};
     stride_ = {kBaseStride, kBaseStride};
     onsets_ = {};
     scale_sum_ = {};
@@ -53,16 +54,24 @@ class StepPlanner {
       if (!(ctx.edges && ctx.edges->landed[hi])) continue;
       onsetNow = true;
       ++onsets_[hi];
-      const Eigen::Vector2d p = s.contact[hi].point.head<2>();
+      // A landing that carries a reach lies where the arm put it, up to reach_distance off
+      // the rhythm's; the next strides start from where the rhythm alone would have put the
+      // hand (the decision layer's natural-landing prediction, calibrated). Taken from the
+      // reach's contact point, the plans after each reach were off by the reach's correction.
+      const Hand h = static_cast<Hand>(hi);
+      const bool reach = d.getTask(h).phase != DecisionLayer::TaskPhase::Idle;
+      const Eigen::Vector2d p = reach ? Eigen::Vector2d(d.predictNaturalLanding(ctx, h).head<2>() + d.getLandingBias(ctx, h))
+                                      : Eigen::Vector2d(s.contact[hi].point.head<2>());
       // The stride at the base amplitude: each settled stride over the mean factor on mu
       // since the last landing (the stride is about proportional to mu: 0.195 m at 0.2,
       // 0.285 m at 0.3). Measured only while the factor stayed 1, the first strides from
       // rest (~0.17 m) were kept for the whole run and every plan asked for twice the steps.
-      if (last_td_valid_[hi] && onsets_[hi] > kSettledOnsets && scale_time_[hi] > 0) {
+      // Strides are measured between natural landings only.
+      if (last_td_valid_[hi] && !reach && !last_reach_[hi] && onsets_[hi] > kSettledOnsets && scale_time_[hi] > 0) {
         const double st = (p - last_td_[hi]).norm() / (scale_sum_[hi] / scale_time_[hi]);
         if (st > 0.1 && st < 0.4) stride_[hi] = st;
       }
-      last_td_[hi] = p, last_td_valid_[hi] = true;
+      last_td_[hi] = p, last_td_valid_[hi] = true, last_reach_[hi] = reach;
       scale_sum_[hi] = scale_time_[hi] = 0;
     }
     // Re-planned at each arm's stance onset (a step-to-step decision, like footstep
@@ -154,6 +163,7 @@ class StepPlanner {
   Plan plan_;
   std::array<Eigen::Vector2d, 2> last_td_{};
   std::array<bool, 2> last_td_valid_{};
+  std::array<bool, 2> last_reach_{};  // each hand's last landing carried a reach
   std::array<double, 2> stride_{{kBaseStride, kBaseStride}};
   std::array<int, 2> onsets_{};
   std::array<double, 2> scale_sum_{}, scale_time_{};  // integral of the factor, and time, since each hand's last landing
