@@ -1,6 +1,7 @@
 // HandContactDetector (control/HandContactEdges.h): a contact begins at the step the hand
 // touches after a step it did not, and that start is a landing only in stance or in the
-// last fifth of swing (earlier it is the lifting hand scuffing the ground).
+// last fifth of swing (earlier it is the lifting hand scuffing the ground); the first landing
+// after the arm's swing began is the step's touchdown (a re-touch in stance is not a step).
 #include <gtest/gtest.h>
 
 #include "control/HandContactEdges.h"
@@ -35,6 +36,30 @@ TEST(HandContactEdges, ABeginningIsTheFirstTouchingStepAndALandingIsNotAScuff) {
   EXPECT_TRUE(e.landed[1]);  // late in swing: a landing
   d.reset();
   EXPECT_TRUE(d.update(touching(false, true), stance, progress).began[1]);  // reset forgets the last contact
+}
+
+TEST(HandContactEdges, ATouchdownIsTheFirstLandingOfEachStep) {
+  HandContactDetector d;
+  const auto progress = [](int) { return kLandingSwingProgress + 0.05; };
+  // Left hand: lands in stance (the first landing counts), breaks contact mid-stance and
+  // touches again (a landing, not a step), then swings and lands late in the swing.
+  auto e = d.update(touching(true, false), {true, true}, progress);
+  EXPECT_TRUE(e.landed[0]);
+  EXPECT_TRUE(e.touchdown[0]);
+  d.update(touching(false, false), {true, true}, progress);
+  e = d.update(touching(true, false), {true, true}, progress);
+  EXPECT_TRUE(e.landed[0]);
+  EXPECT_FALSE(e.touchdown[0]);  // the same stance
+  d.update(touching(false, false), {false, true}, progress);  // the swing begins, the hand lifts
+  e = d.update(touching(true, false), {false, true}, progress);
+  EXPECT_TRUE(e.landed[0]);
+  EXPECT_TRUE(e.touchdown[0]);  // late in the swing: the next step's
+  // A bounce before the stance: contact broken and begun again, still the same step.
+  d.update(touching(false, false), {false, true}, progress);
+  e = d.update(touching(true, false), {true, true}, progress);
+  EXPECT_TRUE(e.landed[0]);
+  EXPECT_FALSE(e.touchdown[0]);
+  EXPECT_FALSE(e.touchdown[1]);  // the right hand never touched
 }
 
 }  // namespace

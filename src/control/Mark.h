@@ -40,7 +40,7 @@ struct Mark {
 inline std::string explainMiss(const Mark& m, double reach_distance) {
   if (m.reached) return {};
   if (!m.miss.empty()) return m.miss;
-  char text[200];
+  char text[240];
   if (m.reach_start_s) return "reach in progress when the run ended";
   if (m.unsafe_skips > 0) {
     std::snprintf(text, sizeof text, "refused by the safety check in %d swing(s) (support margin %.3f m)",
@@ -49,9 +49,13 @@ inline std::string explainMiss(const Mark& m, double reach_distance) {
   }
   if (m.closest_landing_m < 0) return "never judged: no reach window of its hand while it was ahead";
   if (m.closest_landing_m > reach_distance) {
-    std::snprintf(text, sizeof text, "%sout of reach by %.3f m: the natural landing came no closer than %.3f m (reach_distance %.3f m)",
+    std::snprintf(text, sizeof text,
+                  "%sout of reach by %.3f m: the natural landing came no closer than %.3f m (%.3f m %s, %.3f m %s; "
+                  "reach_distance %.3f m)",
                   m.closest_landing_m > 2.5 * reach_distance ? "never near the path: " : "",
-                  m.closest_landing_m - reach_distance, m.closest_landing_m, reach_distance);
+                  m.closest_landing_m - reach_distance, m.closest_landing_m, std::abs(m.closest_ahead_m),
+                  m.closest_ahead_m >= 0 ? "ahead" : "behind", std::abs(m.closest_outward_m),
+                  m.closest_outward_m >= 0 ? "outward" : "inward", reach_distance);
     return text;
   }
   if (!m.ik_reachable_at_closest) {

@@ -134,18 +134,19 @@ struct PlannerParams {
   // 3 ms default; scenarios/stepping_stones.lua turns both on).
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
-  // Lowest factor on cpg.mu. Chosen on the old 2 ms explicit default, where it settled the
-  // stride at 0.239 m against 0.285 at 1: on 30 seeded courses (seeds 11-40, with
-  // heading.follow_marks) 0.65 reached 92 of 240 marks, 0.75 100, 0.85 fewer (22 of 80 on
-  // seeds 1-10 against 30). On the 3 ms default, seeds 1-40: 0.65 110 of 320, 0.75 124.
-  double min_scale = 0.75;
+  // Lowest factor on cpg.mu. With the joint plan and max_rate 0.25, on 200 seeded courses
+  // (tests/diag, course configuration): 0.75 919 of 1600 marks, 0.7 931, 0.65 956, 0.6 896
+  // (levels 0.07 apart). Before, planned a mark at a time: 0.75 best (0.65 110 of 320 on
+  // seeds 1-40 against 124).
+  double min_scale = 0.65;
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double back_reach = 0.06;     // m the reach may take a mark behind a natural landing
   double aim_behind = 0.02;     // m beyond the mark the planned landing is aimed at
   // 1/s: fastest change of that factor. A step of cpg.mu from 0.3 to 0.21 changed the very
-  // next stride (0.76 s later) to 0.238 m and the one after to 0.200 m (settling at 0.21):
-  // the CPG follows within a stride, so the factor may change as fast.
-  double max_rate = 1.0;
+  // next stride to 0.238 m and the one after to 0.200 m, but a factor switched at each
+  // half cycle at 1/s made the crawl stumble (StepPlanner.h). 200 seeded courses: 0.15 908
+  // of 1600, 0.25 919, 0.35 881, 0.5 904, 1.0 858 (min_scale 0.75).
+  double max_rate = 0.25;
 };
 
 struct ControllerParams {

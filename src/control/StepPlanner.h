@@ -4,13 +4,16 @@
 // shorten and the chosen hand's natural landing comes onto the mark; the discrete
 // primitive does the last correction. mu is the only lever: the stride saturates at
 // ~0.285 m above mu = 0.3 (measured on the crawl), so a landing is moved forward by choosing a
-// later step and shortening the ones before, and it shrinks in proportion with mu
-// (0.195 m at 0.2). The change goes through the CPG's parameter (eqs. 1-4 smooth it) and
-// the scale returns to 1 once no mark ahead needs a shorter stride (a mark the next landing
-// takes is left to the reach). Idle (scale exactly 1) without marks.
+// later step and shortening the ones before, and it shrinks about in proportion with mu
+// (0.195 m at 0.2). One factor on mu sets the strides of both hands, and a course's marks
+// alternate hands, so the marks of both are planned together (plan()). The change goes
+// through the CPG's parameter (eqs. 1-4 smooth it), slowly: switched every half cycle at
+// 1/s the factor made the gait stumble (strides of a plain crawl with a random factor in
+// [0.75, 1] re-drawn at each landing scattered by 5.7 cm rms about a fit on the factors; at
+// 0.25/s 1.5 cm; held for two cycles 0.5 cm). Idle (factor exactly 1) without marks.
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <utility>
 #include <vector>
 
 #include "control/DecisionLayer.h"
@@ -51,8 +54,9 @@ class StepPlanner {
     for (int hi = 0; hi < 2; ++hi) {
       // A landing (HandContactEdges: not a scuff). Its contact point is where this step
       // landed (the hand's position at the oscillator's stance onset lay up to ~0.1 m behind).
-      if (!(ctx.edges && ctx.edges->landed[hi])) continue;
+      if (!(ctx.edges && ctx.edges->touchdown[hi])) continue;
       onsetNow = true;
+      landed_now_ = hi;
       ++onsets_[hi];
       // A landing that carries a reach lies where the arm put it, up to reach_distance off
       // the rhythm's; the next strides start from where the rhythm alone would have put the
@@ -101,59 +105,136 @@ class StepPlanner {
   // strides (0.17 m, then -0.04 m) are the start from rest, not its stride.
   static constexpr int kSettledOnsets = 3;
 
-  // At an arm's stance onset: marks in order along the heading, each for its hand (named,
-  // or the one on its side). Landing n of hand h after its last one lies about n strides
-  // beyond it; the earliest n for which strides at a factor in [min_scale, 1] bring it
-  // within [-back_reach, forward_reach] of the mark is the one planned, with the factor
-  // that lands the hand aim_behind beyond the mark (the reach corrects backward more easily
-  // than forward). A mark whose landing is the one the hand now swings to is committed
-  // (left to the reach) and the next mark is planned for.
+  // At each step's touchdown, the factor for the next half cycle. The body's travel over
+  // half cycle j is (S/2) c_j, c_j one of the factors kLevelStep apart in [min_scale, 1],
+  // moving at most one level from one half cycle to the next; a hand's landing lies its
+  // last landing plus the travel since. Each mark (for its named hand, or the one on its
+  // side) is taken by the first landing of its hand that comes within forward_reach of it,
+  // at a cost 0 when that landing lies 0..2 aim_behind beyond the mark (the reach corrects
+  // backward more easily than forward), the square of the distance to that core inside
+  // [-forward_reach, back_reach], and 1 (a miss) plus 10 per m outside it. A small cost on
+  // each half cycle slowed keeps the rhythm where no mark needs it. Solved by dynamic
+  // programming over the next kEvents landings (state: the travel on a 1 mm grid and the
+  // factor's level); the first half cycle's factor is applied and the rest re-planned at
+  // the next touchdown. Planned one mark at a time (the nearest first, each with the factor
+  // that suited it alone), the factor flipped between two hands' marks at every touchdown.
   double plan(const DecisionLayer::Context& ctx, DecisionLayer& d) {
     const auto& s = *ctx.sensors;
     auto& marks = d.marks();
     const Eigen::Vector2d fwd = calcTorsoForward(s);
-    order_.clear();
-    // Only marks within the horizon (or kBehindTorso behind) can be planned for: the index's
-    // disc around the torso, so a long course costs a stance onset what a short one does.
+    plan_ = Plan{};
+    const int A = landed_now_, B = 1 - A;  // A landed now (event 0); B half a cycle ago, lands at event 1
+    if (onsets_[0] < kSettledOnsets || onsets_[1] < kSettledOnsets) return 1.0;
+    const double S = stride();
+    std::array<double, kMaxLevels> level{}, inc{};
+    const int kLevels = std::clamp(static_cast<int>(std::lround((1.0 - p_->min_scale) / kLevelStep)) + 1, 2, kMaxLevels);
+    for (int l = 0; l < kLevels; ++l) {
+      level[l] = p_->min_scale + (1.0 - p_->min_scale) * l / (kLevels - 1);
+      inc[l] = 0.5 * S * level[l];
+    }
+    const double c0 = scale_time_[B] > 0 ? scale_sum_[B] / scale_time_[B] : scale_;
+    // Along the heading: each hand's last landing, and the base its landings add travel to.
+    std::array<double, 2> X{fwd.dot(last_td_[0]), fwd.dot(last_td_[1])}, base{};
+    base[A] = X[A];
+    base[B] = X[B] + 0.5 * S * c0;
+    const int landingsB = (kEvents + 1) / 2, landingsA = kEvents / 2;
+    jm_.clear();
     near_.clear();
     d.findMarksNear(s.torso_position.x(), s.torso_position.y(), std::max(p_->horizon, kBehindTorso), near_);
     for (const int i : near_) {
-      const Mark& m = marks[static_cast<std::size_t>(i)];
+      Mark& m = marks[static_cast<std::size_t>(i)];
       if (!m.active || m.reached || m.passed || m.reach_start_s) continue;
-      if (d.getTask(Hand::Left).mark == i || d.getTask(Hand::Right).mark == i)
-        continue;
+      if (d.getTask(Hand::Left).mark == i || d.getTask(Hand::Right).mark == i) continue;
       const Eigen::Vector2d rel = Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>();
       const double ahead = fwd.dot(rel);
       if (ahead < -kBehindTorso || ahead > p_->horizon) continue;
       if (std::abs(fwd.x() * rel.y() - fwd.y() * rel.x()) > kAcrossTorso) continue;
-      order_.push_back({ahead, i});
-    }
-    std::sort(order_.begin(), order_.end());
-    const double S = stride();
-    plan_ = Plan{};
-    for (const auto& [ahead, mi] : order_) {
-      Mark& m = marks[mi];
       const Hand h = m.hand ? *m.hand : calcSideOf(s, m.x, m.y);
-      const int hi = static_cast<int>(h);
       m.planned_hand = h;
-      if (onsets_[hi] < kSettledOnsets) return 1.0;  // the gait's start: strides not yet its own
-      const double D = fwd.dot(Eigen::Vector2d(m.x, m.y) - last_td_[hi]);
-      const bool swinging = !Cpg::inStance((*ctx.cpg_state)[index(armOf(h))]);
-      int n = std::max(1, static_cast<int>(std::ceil((D - p_->forward_reach) / S)));
-      if (n * p_->min_scale * S > D + p_->back_reach) {
-        // No factor lands n on it, and n - 1 strides fall short: the nearest of the two.
-        if (n > 1 && (D - p_->forward_reach) - (n - 1) * S < n * p_->min_scale * S - (D + p_->back_reach)) --n;
-      }
-      // The landing this hand now swings to is decided: leave this mark to the reach.
-      if (n == 1 && swinging) continue;
-      plan_.mark = mi, plan_.hand = h, plan_.steps = n;
-      // The unchanged stride already lands within the reach of it: the rhythm is left alone
-      // (shortening it anyway moved marks laid on natural landings off them).
-      if (n * S <= D + p_->back_reach) return plan_.target_scale = 1.0;
-      plan_.target_scale = std::clamp((D + p_->aim_behind) / (n * S), p_->min_scale, 1.0);
-      return plan_.target_scale;
+      const int hi = static_cast<int>(h);
+      const double D = fwd.dot(Eigen::Vector2d(m.x, m.y));
+      const double lo = D - p_->forward_reach;
+      if (lo <= X[hi]) continue;  // the hand's landing now (or behind it): the reach's
+      // Only marks the hand surely passes within the horizon (a path that merely put a mark
+      // beyond it would escape its cost).
+      const int n = hi == B ? landingsB : landingsA;
+      if (lo > X[hi] + n * 2 * inc[0] + (hi == B ? 0.5 * S * (c0 - level[0]) : 0.0)) continue;
+      jm_.push_back({D, hi, i});
     }
-    return 1.0;
+    if (jm_.empty()) return 1.0;
+    std::sort(jm_.begin(), jm_.end(), [](const JointMark& a, const JointMark& b) { return a.D < b.D; });
+    auto penalty = [this](double u) {
+      const double core = 2 * p_->aim_behind;
+      const double out = u < 0 ? -u : (u > core ? u - core : 0.0);
+      double c = kInsideWeight * out * out;
+      if (u < -p_->forward_reach) c += 1.0 + kOutsideWeight * (-p_->forward_reach - u);
+      if (u > p_->back_reach) c += 1.0 + kOutsideWeight * (u - p_->back_reach);
+      return c;
+    };
+    // Layers of nodes; node index = travel bin * kLevels + level.
+    const double q = kGrid;
+    const double incMin = inc[0], incMax = inc[kLevels - 1];
+    layers_.resize(kEvents + 1);
+    int level0 = 0;  // the level nearest the factor now
+    for (int l = 1; l < kLevels; ++l)
+      if (std::abs(level[l] - scale_) < std::abs(level[level0] - scale_)) level0 = l;
+    layers_[0].assign(1, Node{0.0, -0.5 * S * c0, 0.0, -1, level0, true, level0});
+    std::array<int, kEvents + 1> bin0{}, width{};
+    bin0[0] = 0, width[0] = 1;
+    for (int e = 1; e <= kEvents; ++e) {
+      bin0[e] = static_cast<int>(std::floor(e * incMin / q)) - 1;
+      width[e] = static_cast<int>(std::ceil(e * incMax / q)) + 2 - bin0[e];
+      auto& layer = layers_[e];
+      layer.assign(static_cast<std::size_t>(width[e] * kLevels), Node{});
+      const int hi = (e % 2 == 1) ? B : A;
+      const auto& prev = layers_[e - 1];
+      for (int k = 0; k < static_cast<int>(prev.size()); ++k) {
+        const Node& from = prev[static_cast<std::size_t>(k)];
+        if (!from.live) continue;
+        for (int l = std::max(0, from.level - kMaxLevelStep); l <= std::min(kLevels - 1, from.level + kMaxLevelStep); ++l) {
+          const double Bn = from.B + inc[l];
+          const double L = base[hi] + Bn, Lprev = base[hi] + from.Bprev;
+          double cost = from.cost + kSlowWeight * (1.0 - level[l]);
+          for (const auto& jm : jm_) {
+            if (jm.hand != hi) continue;
+            const double lo = jm.D - p_->forward_reach;
+            if (Lprev < lo && L >= lo) cost += penalty(L - jm.D);
+          }
+          const int b = static_cast<int>(std::lround(Bn / q)) - bin0[e];
+          if (b < 0 || b >= width[e]) continue;  // cannot happen: the bins cover every travel
+          Node& to = layer[static_cast<std::size_t>(b * kLevels + l)];
+          if (!to.live || cost < to.cost) to = Node{Bn, from.B, cost, k, e == 1 ? l : from.first, true, l};
+        }
+      }
+    }
+    const auto& last = layers_[kEvents];
+    int best = -1;
+    for (int k = 0; k < static_cast<int>(last.size()); ++k)
+      if (last[static_cast<std::size_t>(k)].live && (best < 0 || last[static_cast<std::size_t>(k)].cost < last[static_cast<std::size_t>(best)].cost)) best = k;
+    if (best < 0) return 1.0;
+    const double want = level[last[static_cast<std::size_t>(best)].first];
+    // The plan reported: the nearest mark, its hand, and the landings of that hand up to the
+    // one that takes it on the chosen path.
+    {
+      std::array<double, kEvents + 1> Bpath{};
+      int k = best;
+      for (int e = kEvents; e >= 0; --e) {
+        const Node& nd = layers_[e][static_cast<std::size_t>(k)];
+        Bpath[e] = nd.B;
+        k = nd.prev;
+      }
+      const JointMark& first = jm_.front();
+      plan_.mark = first.index, plan_.hand = static_cast<Hand>(first.hand);
+      int count = 0;
+      for (int e = 1; e <= kEvents; ++e) {
+        if (((e % 2 == 1) ? B : A) != first.hand) continue;
+        ++count;
+        if (base[first.hand] + Bpath[e] >= first.D - p_->forward_reach) break;
+      }
+      plan_.steps = count;
+      plan_.target_scale = want;
+    }
+    return want;
   }
 
   double stride() const { return 0.5 * (stride_[0] + stride_[1]); }
@@ -168,8 +249,31 @@ class StepPlanner {
   std::array<int, 2> onsets_{};
   std::array<double, 2> scale_sum_{}, scale_time_{};  // integral of the factor, and time, since each hand's last landing
   double want_ = 1.0;
-  std::vector<std::pair<double, int>> order_;  // (distance ahead of the torso, mark), scratch
   std::vector<int> near_;                      // marks near the torso, scratch
+  int landed_now_ = 0;                         // the hand whose landing triggered the plan
+  // The plan's search. Seeded courses (200, tests/diag): levels 0.07 apart over [0.65, 1]
+  // 956 of 1600 marks, 0.05 apart 931, 0.1 apart 872; any level from one half cycle to the
+  // next instead of one step, 864 (at min_scale 0.75).
+  static constexpr double kLevelStep = 0.07;  // between the factors on mu tried per half cycle
+  static constexpr int kMaxLevels = 21;
+  static constexpr int kEvents = 12;      // landings planned over (six of each hand, ~6 s)
+  static constexpr double kGrid = 0.001;  // m: travel bins
+  static constexpr double kInsideWeight = 100;  // 1/m^2
+  static constexpr double kOutsideWeight = 10;  // 1/m
+  static constexpr double kSlowWeight = 1e-3;   // per half cycle and unit of factor below 1
+  struct JointMark {
+    double D;  // along the heading
+    int hand, index;
+  };
+  struct Node {
+    double B = 0, Bprev = 0, cost = 0;
+    int prev = -1, first = 0;
+    bool live = false;
+    int level = 0;  // the factor's level over the half cycle ending at this landing
+  };
+  static constexpr int kMaxLevelStep = 1;  // levels the factor may move between half cycles
+  std::vector<JointMark> jm_;
+  std::vector<std::vector<Node>> layers_;
 };
 
 }  // namespace crawlsim
