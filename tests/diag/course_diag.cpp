@@ -8,7 +8,13 @@
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
 //     in the heading frame, with the mark's offset outward of its hand's natural track;
 //   Diag.SkidTrace: one hand's contact, joint rates and torso speed step by step from
-//     DIAG_T (s) on DIAG_SEED's course (DIAG_HAND 0 left, 1 right).
+//     DIAG_T (s) on DIAG_SEED's course (DIAG_HAND 0 left, 1 right);
+//   Diag.PlanTrace: DIAG_SEED's course: the planner's plan at each change, each landing;
+//   Diag.SwingMu: a plain crawl with mu x DIAG_LO (0.75) from 6 s, during the DIAG_HAND arm's
+//     swing only (DIAG_MODE 0) or always (1): both hands' strides (the settled stride per factor);
+//   Diag.RandomMu: a plain crawl whose factor on mu is re-drawn in [0.75, 1] every
+//     DIAG_EVERY (1) landings, rate-limited at DIAG_RATE (1) per s: "RS hand stride c0 c1 c2
+//     c3" lines (the stride, the mean factor over the last four half cycles), to fit.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -146,6 +152,117 @@ TEST(Diag, SkidTrace) {
     std::printf("t %.3f touch %d st %d fn %6.1f slip %+.3f %+.3f hand %.3f %.3f %.3f qd fl %+.2f ab %+.2f el %+.2f torso_vx %+.3f\n", s.time,
                 c.touching, st, c.normal_force, c.slip_velocity.x(), c.slip_velocity.y(), s.hand_position[h].x(), s.hand_position[h].y(),
                 s.hand_position[h].z(), s.qdot[fl], s.qdot[ab], s.qdot[el], s.torso_velocity.x());
+  }
+}
+
+TEST(Diag, PlanTrace) {
+  const int seed = envInt("DIAG_SEED", 4);
+  ControllerParams params = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  const auto marks = layCourse(seed, startX, leftY, rightY);
+  for (const auto& m : marks) sim.controller().decision().addMark(m), std::printf("mark %s hand %d x %.3f y %.3f off %+.3f\n", m.id.c_str(), int(*m.hand), m.x, m.y, m.y - (*m.hand == Hand::Left ? leftY : rightY));
+  const long steps = std::lround(25.0 / sim.getStepSize());
+  StepPlanner::Plan last;
+  std::array<bool, 2> was{};
+  for (long k = 0; k < steps; ++k) {
+    sim.step();
+    const auto& s = sim.getSensors();
+    const auto& pl = sim.controller().planner().getPlan();
+    if (pl.mark != last.mark || pl.steps != last.steps || std::abs(pl.target_scale - last.target_scale) > 1e-9)
+      std::printf("t %.3f plan mark %d hand %d steps %d scale %.3f\n", s.time, pl.mark, int(pl.hand), pl.steps, pl.target_scale);
+    last = pl;
+    for (int h = 0; h < 2; ++h) {
+      const bool t = s.contact[h].touching;
+      if (t && !was[h]) {
+        const double yaw = std::atan2(calcTorsoForward(s).y(), calcTorsoForward(s).x());
+        std::printf("t %.3f land hand %d x %.3f y %.3f yaw %+.1f torso_y %.3f scale %.3f\n", s.time, h, s.contact[h].point.x(), s.contact[h].point.y(), yaw * 57.3, s.torso_position.y(), sim.controller().planner().getMuScale());
+      }
+      was[h] = t;
+    }
+  }
+  for (const auto& m : sim.controller().decision().marks()) std::printf("%s: %s\n", m.id.c_str(), explainMiss(m, params.decision.reach_distance).c_str());
+}
+
+// Does a hand's stride follow mu during its own swing? mu scaled by DIAG_LO while the
+// DIAG_HAND arm swings (from 6 s on), else the base; strides of both hands printed.
+TEST(Diag, SwingMu) {
+  ControllerParams params;
+  const double base = params.cpg.mu, lo = std::atof(std::getenv("DIAG_LO") ? std::getenv("DIAG_LO") : "0.75");
+  const int hand = envInt("DIAG_HAND", 0);
+  const int mode = envInt("DIAG_MODE", 0);  // 0: during that arm's swing; 1: always
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  std::array<bool, 2> was{};
+  std::array<double, 2> lastX{};
+  std::array<std::vector<double>, 2> st;
+  const long steps = std::lround(25.0 / sim.getStepSize());
+  for (long k = 0; k < steps; ++k) {
+    const auto& cs = sim.controller().getCpgState();
+    const bool sw = !Cpg::inStance(cs[index(armOf(static_cast<Hand>(hand)))]);
+    params.cpg.mu = sim.getSensors().time > 6.0 && (mode == 1 || sw) ? base * lo : base;
+    sim.step();
+    const auto& s = sim.getSensors();
+    for (int h = 0; h < 2; ++h) {
+      const bool t = s.contact[h].touching;
+      if (t && !was[h]) {
+        if (s.time > 4.0) st[h].push_back(s.contact[h].point.x() - lastX[h]);
+        lastX[h] = s.contact[h].point.x();
+      }
+      was[h] = t;
+    }
+  }
+  for (int h = 0; h < 2; ++h) {
+    std::printf("hand %d strides:", h);
+    for (double v : st[h]) std::printf(" %.3f", v);
+    std::printf("\n");
+  }
+}
+
+// Random factor on mu, re-drawn at each landing, rate-limited like the planner: strides
+// against the factors of the half cycles before each landing.
+TEST(Diag, RandomMu) {
+  ControllerParams params;
+  const double base = params.cpg.mu;
+  Simulation sim(model(), &params, PhysicsOptions{});
+  sim.initialize();
+  std::array<bool, 2> was{};
+  std::array<double, 2> lastX{};
+  std::uint64_t st = 12345;
+  auto rnd = [&st]() { st = (1664525ull * st + 1013904223ull) % 4294967296ull; return double(st) / 4294967296.0; };
+  double scale = 1.0, want = 1.0, sum = 0, time = 0;
+  std::vector<double> halfMeans;
+  const long steps = std::lround(300.0 / sim.getStepSize());
+  const double dt = sim.getStepSize();
+  int landings = 0;
+  for (long k = 0; k < steps; ++k) {
+    scale += std::clamp(want - scale, -dt * std::atof(std::getenv("DIAG_RATE") ? std::getenv("DIAG_RATE") : "1"), dt * std::atof(std::getenv("DIAG_RATE") ? std::getenv("DIAG_RATE") : "1"));
+    params.cpg.mu = base * scale;
+    sim.step();
+    sum += scale * dt, time += dt;
+    const auto& s = sim.getSensors();
+    std::array<bool, 2> td{};
+    static std::array<double, 2> lastT{{-1, -1}};
+    for (int h = 0; h < 2; ++h) {
+      const bool t = s.contact[h].touching;
+      td[h] = t && !was[h] && s.time - lastT[h] > 0.6;
+      if (td[h]) lastT[h] = s.time;
+      was[h] = t;
+    }
+    for (int h = 0; h < 2; ++h) {
+      if (!td[h]) continue;
+      ++landings;
+      halfMeans.push_back(time > 0 ? sum / time : 1.0);
+      sum = time = 0;
+      const double x = s.contact[h].point.x();
+      const std::size_t n = halfMeans.size();
+      if (s.time > 5 && n >= 4)
+        std::printf("RS %d %.4f %.4f %.4f %.4f %.4f\n", h, x - lastX[h], halfMeans[n - 1], halfMeans[n - 2], halfMeans[n - 3], halfMeans[n - 4]);
+      lastX[h] = x;
+      if (s.time > 4 && landings % envInt("DIAG_EVERY", 1) == 0) want = 0.75 + 0.05 * std::floor(rnd() * 6);
+    }
   }
 }
 }  // namespace
