@@ -2,6 +2,10 @@
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
 // into the generator; a reach's slide from touchdown until its arm's swing begins):
+//   with the joint step planner (main 12954c0), courseParams(): 48 of 80 reached; 50 of 68
+//     reaches slid <= 1 cm on the ground, 1 of 68 kept the centre within 1 cm until lift-off;
+//     no fall, final headings within 15 deg (the planner was judged on 200 courses as well:
+//     README, "Courses")
 //   with the stance grip (decision.grip 0.4; main 8fa58b5), courseParams(): 40 of 80 reached;
 //     40 of 56 reaches slid <= 1 cm on the ground, 10 of 56 kept the centre within 1 cm while
 //     touching (the sphere rolls ~1 cm as the arm pivots), 0 of 56 until lift-off; no fall;
