@@ -135,8 +135,8 @@ struct PlannerParams {
   bool enabled = false;
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
   // Lowest factor on cpg.mu. With the joint plan and max_rate 0.25, on 200 seeded courses
-  // (tests/diag, course configuration): 0.75 919 of 1600 marks, 0.7 931, 0.65 956, 0.6 896
-  // (levels 0.07 apart). Before, planned a mark at a time: 0.75 best (0.65 110 of 320 on
+  // (tests/diag, course configuration): 0.75 919 of 1600 marks, 0.7 931, 0.65 956 (six
+  // levels over [min_scale, 1]), 0.6 896 (seven, 0.07 apart). Before, planned a mark at a time: 0.75 best (0.65 110 of 320 on
   // seeds 1-40 against 124).
   double min_scale = 0.65;
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
