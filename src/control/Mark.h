@@ -37,6 +37,15 @@ struct Mark {
 
 // One line saying why mark m was not reached ("" when it was): what the decision layer
 // recorded when a reach ended or the mark was passed, else what it saw of the mark.
+// Where a mark lay from its closest natural landing: "0.044 m ahead, 0.067 m inward".
+inline std::string wordClosestOffset(const Mark& m) {
+  char text[80];
+  std::snprintf(text, sizeof text, "%.3f m %s, %.3f m %s", std::abs(m.closest_ahead_m),
+                m.closest_ahead_m >= 0 ? "ahead" : "behind", std::abs(m.closest_outward_m),
+                m.closest_outward_m >= 0 ? "outward" : "inward");
+  return text;
+}
+
 inline std::string explainMiss(const Mark& m, double reach_distance) {
   if (m.reached) return {};
   if (!m.miss.empty()) return m.miss;
@@ -50,19 +59,16 @@ inline std::string explainMiss(const Mark& m, double reach_distance) {
   if (m.closest_landing_m < 0) return "never judged: no reach window of its hand while it was ahead";
   if (m.closest_landing_m > reach_distance) {
     std::snprintf(text, sizeof text,
-                  "%sout of reach by %.3f m: the natural landing came no closer than %.3f m (%.3f m %s, %.3f m %s; "
+                  "%sout of reach by %.3f m: the natural landing came no closer than %.3f m (%s; "
                   "reach_distance %.3f m)",
                   m.closest_landing_m > 2.5 * reach_distance ? "never near the path: " : "",
-                  m.closest_landing_m - reach_distance, m.closest_landing_m, std::abs(m.closest_ahead_m),
-                  m.closest_ahead_m >= 0 ? "ahead" : "behind", std::abs(m.closest_outward_m),
-                  m.closest_outward_m >= 0 ? "outward" : "inward", reach_distance);
+                  m.closest_landing_m - reach_distance, m.closest_landing_m, wordClosestOffset(m).c_str(), reach_distance);
     return text;
   }
   if (!m.ik_reachable_at_closest) {
     std::snprintf(text, sizeof text,
-                  "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing (%.3f m %s, %.3f m %s)",
-                  m.closest_landing_m, std::abs(m.closest_ahead_m), m.closest_ahead_m >= 0 ? "ahead" : "behind",
-                  std::abs(m.closest_outward_m), m.closest_outward_m >= 0 ? "outward" : "inward");
+                  "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing (%s)",
+                  m.closest_landing_m, wordClosestOffset(m).c_str());
     return text;
   }
   return "not taken (a rule declined it)";

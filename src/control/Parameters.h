@@ -136,12 +136,13 @@ struct PlannerParams {
   double horizon = 1.5;      // m ahead of the torso a mark starts being planned for
   // Lowest factor on cpg.mu. With the joint plan and max_rate 0.25, on 200 seeded courses
   // (tests/diag, course configuration): 0.75 919 of 1600 marks, 0.7 931, 0.65 956 (six
-  // levels over [min_scale, 1]), 0.6 896 (seven, 0.07 apart). Before, planned a mark at a time: 0.75 best (0.65 110 of 320 on
-  // seeds 1-40 against 124).
+  // levels over [min_scale, 1]), 0.6 896 (seven, 0.07 apart). Planned a mark at a time
+  // before, 0.75 was best (0.65 110 of 320 on seeds 1-40 against 124).
   double min_scale = 0.65;
   double forward_reach = 0.01;  // m the reach may still add forward of a natural landing (issue 12: +1..+3 cm)
   double back_reach = 0.06;     // m the reach may take a mark behind a natural landing
-  double aim_behind = 0.02;     // m beyond the mark the planned landing is aimed at
+  // m: a planned landing 0..2 aim_behind beyond its mark costs nothing (StepPlanner::plan)
+  double aim_behind = 0.02;
   // 1/s: fastest change of that factor. A step of cpg.mu from 0.3 to 0.21 changed the very
   // next stride to 0.238 m and the one after to 0.200 m, but a factor switched at each
   // half cycle at 1/s made the crawl stumble (StepPlanner.h). 200 seeded courses: 0.15 908

@@ -52,8 +52,9 @@ class StepPlanner {
     // Measured stride of each hand at the base amplitude (consecutive touchdowns).
     bool onsetNow = false;
     for (int hi = 0; hi < 2; ++hi) {
-      // A landing (HandContactEdges: not a scuff). Its contact point is where this step
-      // landed (the hand's position at the oscillator's stance onset lay up to ~0.1 m behind).
+      // A step's touchdown (HandContactEdges: its first landing, not a scuff or a re-touch).
+      // Its contact point is where this step landed (the hand's position at the oscillator's
+      // stance onset lay up to ~0.1 m behind).
       if (!(ctx.edges && ctx.edges->touchdown[hi])) continue;
       onsetNow = true;
       landed_now_ = hi;
@@ -78,9 +79,9 @@ class StepPlanner {
       last_td_[hi] = p, last_td_valid_[hi] = true, last_reach_[hi] = reach;
       scale_sum_[hi] = scale_time_[hi] = 0;
     }
-    // Re-planned at each arm's stance onset (a step-to-step decision, like footstep
-    // planners): predictions made mid-stance a whole stride ahead scattered by +-5 cm and
-    // a plan re-solved every step flipped between landings.
+    // Re-planned at each step's touchdown (a step-to-step decision, like footstep planners):
+    // predictions made mid-stance a whole stride ahead scattered by +-5 cm and a plan
+    // re-solved every control step flipped between landings.
     if (p_->enabled) {
       if (onsetNow) want_ = plan(ctx, d);
     } else {
@@ -127,9 +128,9 @@ class StepPlanner {
     if (onsets_[0] < kSettledOnsets || onsets_[1] < kSettledOnsets) return 1.0;
     const double S = stride();
     std::array<double, kMaxLevels> level{}, inc{};
-    const int kLevels = std::clamp(static_cast<int>(std::lround((1.0 - p_->min_scale) / kLevelStep)) + 1, 2, kMaxLevels);
-    for (int l = 0; l < kLevels; ++l) {
-      level[l] = p_->min_scale + (1.0 - p_->min_scale) * l / (kLevels - 1);
+    const int levels = std::clamp(static_cast<int>(std::lround((1.0 - p_->min_scale) / kLevelStep)) + 1, 2, kMaxLevels);
+    for (int l = 0; l < levels; ++l) {
+      level[l] = p_->min_scale + (1.0 - p_->min_scale) * l / (levels - 1);
       inc[l] = 0.5 * S * level[l];
     }
     const double c0 = scale_time_[B] > 0 ? scale_sum_[B] / scale_time_[B] : scale_;
@@ -171,27 +172,27 @@ class StepPlanner {
       if (u > p_->back_reach) c += 1.0 + kOutsideWeight * (u - p_->back_reach);
       return c;
     };
-    // Layers of nodes; node index = travel bin * kLevels + level.
+    // Layers of nodes; node index = travel bin * levels + level.
     const double q = kGrid;
-    const double incMin = inc[0], incMax = inc[kLevels - 1];
+    const double incMin = inc[0], incMax = inc[levels - 1];
     layers_.resize(kEvents + 1);
     int level0 = 0;  // the level nearest the factor now
-    for (int l = 1; l < kLevels; ++l)
+    for (int l = 1; l < levels; ++l)
       if (std::abs(level[l] - scale_) < std::abs(level[level0] - scale_)) level0 = l;
-    layers_[0].assign(1, Node{0.0, -0.5 * S * c0, 0.0, -1, level0, true, level0});
+    layers_[0].assign(1, Node{0.0, -0.5 * S * c0, 0.0, -1, true, level0});
     std::array<int, kEvents + 1> bin0{}, width{};
     bin0[0] = 0, width[0] = 1;
     for (int e = 1; e <= kEvents; ++e) {
       bin0[e] = static_cast<int>(std::floor(e * incMin / q)) - 1;
       width[e] = static_cast<int>(std::ceil(e * incMax / q)) + 2 - bin0[e];
       auto& layer = layers_[e];
-      layer.assign(static_cast<std::size_t>(width[e] * kLevels), Node{});
+      layer.assign(static_cast<std::size_t>(width[e] * levels), Node{});
       const int hi = (e % 2 == 1) ? B : A;
       const auto& prev = layers_[e - 1];
       for (int k = 0; k < static_cast<int>(prev.size()); ++k) {
         const Node& from = prev[static_cast<std::size_t>(k)];
         if (!from.live) continue;
-        for (int l = std::max(0, from.level - kMaxLevelStep); l <= std::min(kLevels - 1, from.level + kMaxLevelStep); ++l) {
+        for (int l = std::max(0, from.level - kMaxLevelStep); l <= std::min(levels - 1, from.level + kMaxLevelStep); ++l) {
           const double Bn = from.B + inc[l];
           const double L = base[hi] + Bn, Lprev = base[hi] + from.Bprev;
           double cost = from.cost + kSlowWeight * (1.0 - level[l]);
@@ -202,8 +203,8 @@ class StepPlanner {
           }
           const int b = static_cast<int>(std::lround(Bn / q)) - bin0[e];
           if (b < 0 || b >= width[e]) continue;  // cannot happen: the bins cover every travel
-          Node& to = layer[static_cast<std::size_t>(b * kLevels + l)];
-          if (!to.live || cost < to.cost) to = Node{Bn, from.B, cost, k, e == 1 ? l : from.first, true, l};
+          Node& to = layer[static_cast<std::size_t>(b * levels + l)];
+          if (!to.live || cost < to.cost) to = Node{Bn, from.B, cost, k, true, l};
         }
       }
     }
@@ -212,28 +213,28 @@ class StepPlanner {
     for (int k = 0; k < static_cast<int>(last.size()); ++k)
       if (last[static_cast<std::size_t>(k)].live && (best < 0 || last[static_cast<std::size_t>(k)].cost < last[static_cast<std::size_t>(best)].cost)) best = k;
     if (best < 0) return 1.0;
-    const double want = level[last[static_cast<std::size_t>(best)].first];
-    // The plan reported: the nearest mark, its hand, and the landings of that hand up to the
-    // one that takes it on the chosen path.
-    {
-      std::array<double, kEvents + 1> Bpath{};
-      int k = best;
-      for (int e = kEvents; e >= 0; --e) {
-        const Node& nd = layers_[e][static_cast<std::size_t>(k)];
-        Bpath[e] = nd.B;
-        k = nd.prev;
-      }
-      const JointMark& first = jm_.front();
-      plan_.mark = first.index, plan_.hand = static_cast<Hand>(first.hand);
-      int count = 0;
-      for (int e = 1; e <= kEvents; ++e) {
-        if (((e % 2 == 1) ? B : A) != first.hand) continue;
-        ++count;
-        if (base[first.hand] + Bpath[e] >= first.D - p_->forward_reach) break;
-      }
-      plan_.steps = count;
-      plan_.target_scale = want;
+    // Back along the chosen path: the first half cycle's factor is the one applied; the plan
+    // reported is the nearest mark, its hand, and the landings of that hand up to the one
+    // that takes it.
+    std::array<double, kEvents + 1> Bpath{};
+    int firstLevel = level0;
+    for (int e = kEvents, k = best; e >= 0; --e) {
+      const Node& nd = layers_[e][static_cast<std::size_t>(k)];
+      Bpath[e] = nd.B;
+      if (e == 1) firstLevel = nd.level;
+      k = nd.prev;
     }
+    const double want = level[firstLevel];
+    const JointMark& first = jm_.front();
+    plan_.mark = first.index, plan_.hand = static_cast<Hand>(first.hand);
+    int count = 0;
+    for (int e = 1; e <= kEvents; ++e) {
+      if (((e % 2 == 1) ? B : A) != first.hand) continue;
+      ++count;
+      if (base[first.hand] + Bpath[e] >= first.D - p_->forward_reach) break;
+    }
+    plan_.steps = count;
+    plan_.target_scale = want;
     return want;
   }
 
@@ -265,13 +266,13 @@ class StepPlanner {
     double D;  // along the heading
     int hand, index;
   };
+  static constexpr int kMaxLevelStep = 1;  // levels the factor may move between half cycles
   struct Node {
-    double B = 0, Bprev = 0, cost = 0;
-    int prev = -1, first = 0;
+    double B = 0, Bprev = 0, cost = 0;  // travel at this landing and at the one before; path cost
+    int prev = -1;                      // the node it came from, in the layer before
     bool live = false;
     int level = 0;  // the factor's level over the half cycle ending at this landing
   };
-  static constexpr int kMaxLevelStep = 1;  // levels the factor may move between half cycles
   std::vector<JointMark> jm_;
   std::vector<std::vector<Node>> layers_;
 };

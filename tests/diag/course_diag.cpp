@@ -4,9 +4,11 @@
 // Environment: DIAG_S0 / DIAG_S1 the seeds (1 / 40), DIAG_PARAMS "group.name=value,..." over
 // course::courseParams() (DIAG_DEFAULT: over the defaults), DIAG_VERBOSE a line per miss.
 //   Diag.Courses: marks reached within 3 cm, reaches slid <= 1 cm, falls, and the misses by
-//     reason (seeds 1-40 take ~7 s);
+//     reason (seeds 1-40 take ~7 s; DIAG_VERBOSE: each miss with the time from its first reach
+//     start to its first touchdown, "lead");
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
-//     in the heading frame, with the mark's offset outward of its hand's natural track;
+//     in the heading frame, with the mark's offset outward of its hand's natural track and
+//     from its closest natural landing (Mark::closest_ahead_m, closest_outward_m);
 //   Diag.SkidTrace: one hand's contact, joint rates and torso speed step by step from
 //     DIAG_T (s) on DIAG_SEED's course (DIAG_HAND 0 left, 1 right);
 //   Diag.PlanTrace: DIAG_SEED's course: the planner's plan at each change, each landing;
@@ -81,7 +83,8 @@ TEST(Diag, Courses) {
       if (ok) continue;
       ++why[reasonClass(explainMiss(m, p.decision.reach_distance))];
       if (std::getenv("DIAG_VERBOSE"))
-        std::printf("seed %d %s: %s\n", seed, m.id.c_str(), explainMiss(m, p.decision.reach_distance).c_str());
+        std::printf("seed %d %s: %s [lead %.3f s]\n", seed, m.id.c_str(), explainMiss(m, p.decision.reach_distance).c_str(),
+                    m.reach_start_s && m.touchdown_s ? *m.touchdown_s - *m.reach_start_s : -1.0);
     }
     for (const auto& q : r.reaches) {
       slid1 += q.max_slip <= 0.01, ++reaches;
@@ -104,7 +107,9 @@ TEST(Diag, TouchdownErrors) {
   const ControllerParams p = diagParams();
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  std::vector<std::array<double, 5>> rows;  // forward, outward, distance, hand, the mark's offset outward of its track
+  // forward, outward, distance, hand, the mark's offset outward of its track, the mark from its
+  // closest natural landing (ahead, outward)
+  std::vector<std::array<double, 7>> rows;
   for (int seed = s0; seed <= s1; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p);
     for (const auto& q : r.reaches) {
@@ -117,14 +122,17 @@ TEST(Diag, TouchdownErrors) {
       const Eigen::Vector2d d = q.contact - Eigen::Vector2d(m->x, m->y);
       const double f = std::cos(q.yaw) * d.x() + std::sin(q.yaw) * d.y();
       const double out = side * (-std::sin(q.yaw) * d.x() + std::cos(q.yaw) * d.y());
-      rows.push_back({f, out, d.norm(), double(h), side * (m->y - (h == 0 ? leftY : rightY))});
+      rows.push_back({f, out, d.norm(), double(h), side * (m->y - (h == 0 ? leftY : rightY)), m->closest_ahead_m,
+                      m->closest_outward_m});
     }
   }
   int n2 = 0; double sf = 0, so = 0, sf2 = 0, so2 = 0;
   for (auto& r : rows) {
     sf += r[0], so += r[1];
     if (r[2] > 0.02) ++n2, sf2 += r[0], so2 += r[1];
-    if (std::getenv("DIAG_VERBOSE")) std::printf("td fwd %+.3f out %+.3f dist %.3f hand %d markout %+.3f\n", r[0], r[1], r[2], int(r[3]), r[4]);
+    if (std::getenv("DIAG_VERBOSE"))
+      std::printf("td fwd %+.3f out %+.3f dist %.3f hand %d markout %+.3f corr_ahead %+.3f corr_out %+.3f\n", r[0], r[1], r[2],
+                  int(r[3]), r[4], r[5], r[6]);
   }
   std::printf("[ diag ] %zu touchdowns: mean fwd %+.4f out %+.4f; %d beyond 2 cm: mean fwd %+.4f out %+.4f\n", rows.size(),
               sf / rows.size(), so / rows.size(), n2, sf2 / std::max(1, n2), so2 / std::max(1, n2));
@@ -229,7 +237,7 @@ TEST(Diag, RandomMu) {
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   std::array<bool, 2> was{};
-  std::array<double, 2> lastX{};
+  std::array<double, 2> lastX{}, lastT{{-1, -1}};  // each hand's last landing: x and time
   std::uint64_t st = 12345;
   auto rnd = [&st]() { st = (1664525ull * st + 1013904223ull) % 4294967296ull; return double(st) / 4294967296.0; };
   double scale = 1.0, want = 1.0, sum = 0, time = 0;
@@ -244,7 +252,6 @@ TEST(Diag, RandomMu) {
     sum += scale * dt, time += dt;
     const auto& s = sim.getSensors();
     std::array<bool, 2> td{};
-    static std::array<double, 2> lastT{{-1, -1}};
     for (int h = 0; h < 2; ++h) {
       const bool t = s.contact[h].touching;
       td[h] = t && !was[h] && s.time - lastT[h] > 0.6;
