@@ -240,5 +240,51 @@ TEST(Course, APlanAfterAReachStartsFromTheNaturalLanding) {
   EXPECT_EQ(stepsPlanned, 3);
 }
 
+// The step planner takes each mark with one landing of its hand (StepPlanner::plan), and the
+// decision layer used to reach for it a landing early when that one came within
+// reach_distance: on seeded course 1 stones 2 and 3 lay 5-13 cm ahead of such a landing and
+// touched down 4-13 cm short. A mark planned for a later landing now waits for it while it
+// lies ahead of this one by more than planner.forward_reach. Checked on the rule's answers
+// over ten seeded courses: the wait arises, and no mark is judged reachable in it; a mark
+// lost while waiting says so (summary.json reason), not "a rule declined it".
+TEST(Course, AMarkPlannedForALaterLandingWaitsForIt) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  ControllerParams params = courseParams();
+  int waiting = 0, acceptedWaiting = 0, acceptedNext = 0, waitedMisses = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    Simulation sim(model(), &params, PhysicsOptions{});
+    sim.initialize();
+    for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+    auto& rules = sim.controller().decision().updRules();
+    rules.isReachable = [base = rules.isReachable, &params, &waiting, &acceptedWaiting, &acceptedNext](
+                            const DecisionLayer::Context& ctx, const Mark& m, Hand h) {
+      const bool ok = base(ctx, m, h);
+      const DecisionLayer& d = *ctx.layer;
+      const Eigen::Vector2d landing = d.predictNaturalLanding(ctx, h).head<2>() + d.getLandingBias(ctx, h);
+      const double ahead = calcTorsoForward(*ctx.sensors).dot(Eigen::Vector2d(m.x, m.y) - landing);
+      const bool wait = m.planned_landing > 1 && ahead > params.planner.forward_reach;
+      const bool near = (Eigen::Vector2d(m.x, m.y) - landing).norm() <= params.decision.reach_distance;
+      waiting += wait && near;
+      acceptedWaiting += wait && ok;
+      acceptedNext += m.planned_landing == 1 && ok;
+      return ok;
+    };
+    for (long k = 0, n = std::lround(25.0 / sim.getStepSize()); k < n; ++k) sim.step();
+    for (const Mark& m : sim.controller().decision().marks()) {
+      const std::string why = explainMiss(m, params.decision.reach_distance);
+      waitedMisses += why.rfind("waited", 0) == 0;
+      EXPECT_EQ(why.find("a rule declined"), std::string::npos) << "seed " << seed << " " << m.id << ": " << why;
+    }
+  }
+  std::printf("[ measured ] misses that waited for their planned landing: %d\n", waitedMisses);
+  std::printf("[ measured ] rule calls within reach_distance while planned for a later landing: %d, reachable in them: %d; "
+              "reachable when planned for this landing: %d\n",
+              waiting, acceptedWaiting, acceptedNext);
+  EXPECT_GT(waiting, 0) << "the case never arose: the check checks nothing";
+  EXPECT_EQ(acceptedWaiting, 0);
+  EXPECT_GT(acceptedNext, 0);
+}
+
 }  // namespace
 }  // namespace crawlsim

@@ -62,6 +62,7 @@ DecisionLayer::DecisionLayer(const RobotModel& model, const ControllerParams* pa
     const Eigen::Vector2d bias = d.getLandingBias(ctx, h);
     if (!(std::hypot(land.x() + bias.x() - m.x, land.y() + bias.y() - m.y) <= d.p_->decision.reach_distance))
       return false;
+    if (d.isPlannedForLaterLanding(ctx, m, h)) return false;
     return d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h)).reachable;
   };
   rules_.shouldRelease = [](const Context& ctx, const Mark&, Hand h, const HandTask& task) {
@@ -205,6 +206,16 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
 
 int DecisionLayer::progressBin(double progress) {
   return std::clamp(static_cast<int>(progress * kBins), 0, kBins - 1);
+}
+
+bool DecisionLayer::isPlannedForLaterLanding(const Context& ctx, const Mark& m, Hand h) const {
+  // Reached for one landing early, a seeded course's stones 5-13 cm ahead of their landing
+  // touched down 4-13 cm short (tests/test_course.cpp, AMarkPlannedForALaterLandingWaitsForIt).
+  if (!p_->planner.enabled || m.planned_landing <= 1) return false;
+  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+  const Eigen::Vector2d bias = getLandingBias(ctx, h);
+  const Eigen::Vector2d rel(m.x - land.x() - bias.x(), m.y - land.y() - bias.y());
+  return calcTorsoForward(*ctx.sensors).dot(rel) > p_->planner.forward_reach;
 }
 
 Eigen::Vector2d DecisionLayer::getLandingBias(const Context& ctx, Hand h) const {
@@ -516,7 +527,10 @@ void DecisionLayer::update(const Context& given, double dt) {
         if (std::find(refused.begin(), refused.end(), i) != refused.end()) continue;
         if (rules_.chooseHand(ctx, m) != h) continue;
         trackClosestLanding(ctx, marks_[i], h);
-        if (!rules_.isReachable(ctx, m, h)) continue;
+        if (!rules_.isReachable(ctx, m, h)) {
+          if (isPlannedForLaterLanding(ctx, m, h)) marks_[i].waited_for_plan = true;
+          continue;
+        }
         const double d = std::hypot(s.hand_position[hi].x() - m.x, s.hand_position[hi].y() - m.y);
         if (d < bestD) bestD = d, best = i;
       }

@@ -95,7 +95,8 @@ class DecisionLayer {
     // Which hand takes mark m? Default: the one the mark names, else the closest hand.
     std::function<Hand(const Context&, const Mark&)> chooseHand;
     // Is mark m reachable by hand h now? Default: IK solvable and within reach_distance of
-    // where the rhythmic movement alone would put the hand at the next stance onset.
+    // where the rhythmic movement alone would put the hand at the next stance onset, and
+    // not waiting for a later landing the step planner gave it (isPlannedForLaterLanding).
     std::function<bool(const Context&, const Mark&, Hand)> isReachable;
     // Release the goal now? Default: after the touch time, or at swing when holding.
     std::function<bool(const Context&, const Mark&, Hand, const HandTask&)> shouldRelease;
@@ -129,6 +130,10 @@ class DecisionLayer {
   double calcCandidateRadius(const Context& ctx, Hand h) const;
   // The judge radius: a scan judges the marks within it of the predicted landing + bias.
   double calcJudgeRadius() const;
+  // The step planner takes mark m with a later landing of hand h (Mark::planned_landing > 1)
+  // and m lies ahead of this landing by more than planner.forward_reach: the default
+  // isReachable lets it wait for that landing.
+  bool isPlannedForLaterLanding(const Context& ctx, const Mark& m, Hand h) const;
   // Calibrated landing error of natural steps at the current swing progress.
   Eigen::Vector2d getLandingBias(const Context& ctx, Hand h) const;
 

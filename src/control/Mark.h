@@ -15,6 +15,9 @@ struct Mark {
   double radius = 0.03;         // m: contact within it counts as on the mark
   std::optional<Hand> hand;     // forced hand, or the closest one
   std::optional<Hand> planned_hand;  // the step planner's choice when the mark names none
+  // Which landing of its hand the step planner's last plan takes it with (1: the next, the
+  // one the swing under way ends in); 0: none in that plan lands within the reach of it.
+  int planned_landing = 0;
 
   // Outcome.
   bool active = true;           // false once reached (never reached twice) or removed
@@ -33,6 +36,9 @@ struct Mark {
   bool ik_reachable_at_closest = false;
   double last_margin_m = 0;       // support margin of the last safety refusal
   bool passed = false;            // left behind both hands unreached ("missed" event)
+  // A swing passed it by: the step planner gave it a later landing (DecisionLayer::
+  // isPlannedForLaterLanding).
+  bool waited_for_plan = false;
 };
 
 // One line saying why mark m was not reached ("" when it was): what the decision layer
@@ -68,6 +74,13 @@ inline std::string explainMiss(const Mark& m, double reach_distance) {
   if (!m.ik_reachable_at_closest) {
     std::snprintf(text, sizeof text,
                   "out of the arm's reach (inverse kinematics) at %.3f m from the natural landing (%s)",
+                  m.closest_landing_m, wordClosestOffset(m).c_str());
+    return text;
+  }
+  if (m.waited_for_plan) {
+    std::snprintf(text, sizeof text,
+                  "waited for a later landing the step planner gave it; the landing it waited at came closest, "
+                  "%.3f m off (%s)",
                   m.closest_landing_m, wordClosestOffset(m).c_str());
     return text;
   }

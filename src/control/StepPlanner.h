@@ -144,6 +144,7 @@ class StepPlanner {
     d.findMarksNear(s.torso_position.x(), s.torso_position.y(), std::max(p_->horizon, kBehindTorso), near_);
     for (const int i : near_) {
       Mark& m = marks[static_cast<std::size_t>(i)];
+      m.planned_landing = 0;
       if (!m.active || m.reached || m.passed || m.reach_start_s) continue;
       if (d.getTask(Hand::Left).mark == i || d.getTask(Hand::Right).mark == i) continue;
       const Eigen::Vector2d rel = Eigen::Vector2d(m.x, m.y) - s.torso_position.head<2>();
@@ -225,15 +226,26 @@ class StepPlanner {
       k = nd.prev;
     }
     const double want = level[firstLevel];
+    // Each mark's landing along the chosen path, for the decision layer: it does not reach
+    // for a mark a landing early when a later one is planned to take it (Mark::planned_landing).
+    // A landing planned outside [-forward_reach, back_reach] of its mark is no plan to wait for.
+    for (const auto& jm : jm_) {
+      int count = 0;
+      bool fits = false;
+      for (int e = 1; e <= kEvents; ++e) {
+        if (((e % 2 == 1) ? B : A) != jm.hand) continue;
+        ++count;
+        const double L = base[jm.hand] + Bpath[e];
+        if (L >= jm.D - p_->forward_reach) {
+          fits = L - jm.D <= p_->back_reach;
+          break;
+        }
+      }
+      marks[static_cast<std::size_t>(jm.index)].planned_landing = fits ? count : 0;
+      if (&jm == &jm_.front()) plan_.steps = count;
+    }
     const JointMark& first = jm_.front();
     plan_.mark = first.index, plan_.hand = static_cast<Hand>(first.hand);
-    int count = 0;
-    for (int e = 1; e <= kEvents; ++e) {
-      if (((e % 2 == 1) ? B : A) != first.hand) continue;
-      ++count;
-      if (base[first.hand] + Bpath[e] >= first.D - p_->forward_reach) break;
-    }
-    plan_.steps = count;
     plan_.target_scale = want;
     return want;
   }

@@ -62,7 +62,7 @@ ControllerParams diagParams() {
 std::string reasonClass(const std::string& r) {
   if (r.empty()) return "reached, touched down > 3 cm off";
   for (const char* k : {"inverse kinematics", "safety", "out of reach by", "never near", "left the mark", "touched down",
-                        "swing began", "never judged"})
+                        "swing began", "never judged", "waited"})
     if (r.find(k) != std::string::npos) return k;
   return r.substr(0, 40);
 }
