@@ -1,0 +1,65 @@
+// issue 12's widened sweep on the course configuration (scenarios/sweeps/mark_envelope_planned.lua:
+// the step planner and the course guide on, each mark known 2 s ahead). Marks ahead of the
+// natural landing and outside the arm's kinematic envelope there (tests/MarkEnvelope.h: no
+// in-range posture at that landing's stance onset comes within the mark's radius) are what
+// the gait adaptation is for (item 3: "so the chosen hand's natural landing comes within reach
+// of the mark"). Of those within 3 cm sideways of the landing, the issue's 90 % must be
+// reached. The whole sweep's bar (>= 90 % of all points, or no miss inside the envelope) is
+// tests/pending/test_mark_envelope.cpp's, on the default controller.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "MarkEnvelope.h"
+#include "support/Process.h"
+
+namespace fs = std::filesystem;
+
+namespace crawlsim {
+namespace {
+
+using namespace envelope;
+
+TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
+  const fs::path out = fs::temp_directory_path() / "crawlsim_mark_envelope_planned";
+  fs::remove_all(out);
+  const auto r = test::runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) +
+                                   "/scenarios/sweeps/mark_envelope_planned.lua --jobs 2 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rows = readCsv(test::slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 154u);
+  const auto landings = findLandings();
+  const double margin = ControllerParams{}.decision.safety_margin;
+  int reached = 0, fell = 0, beyond = 0, beyondReached = 0;
+  std::string beyondPoints;
+  std::map<std::string, int> reasons;
+  for (const auto& row : rows) {
+    const Hand h = row.at("hand") == "left" ? Hand::Left : Hand::Right;
+    const double dx = std::stod(row.at("dx")), dy = std::stod(row.at("dy"));
+    const bool ok = row.at("reached") == "1" && !row.at("error_m").empty() && std::stod(row.at("error_m")) <= 0.03;
+    reached += ok;
+    fell += row.at("fell") == "1";
+    if (!ok) ++reasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
+    const Verdict v = judge(landings[static_cast<int>(h)], dx, dy, margin);
+    if (dx > 0 && std::abs(dy) <= 0.03 + 1e-9 && !v.kinematic) {
+      ++beyond;
+      beyondReached += ok;
+      beyondPoints += " " + row.at("hand") + " " + row.at("dx") + "/" + row.at("dy");
+      if (!ok) ADD_FAILURE() << row.at("hand") << " dx " << dx << " dy " << dy << " (beyond the arm): " << row.at("reason");
+    }
+  }
+  std::printf("[ measured ] planner and guide on, marks known 2 s ahead: %d of 154 reached within 3 cm, %d fell\n",
+              reached, fell);
+  std::printf("[ measured ] ahead of the landing, beyond the arm's reach, within 3 cm sideways: %d of %d reached\n",
+              beyondReached, beyond);
+  std::printf("[ measured ]   those points (hand dx/dy):%s\n", beyondPoints.c_str());
+  for (const auto& [k, n] : reasons) std::printf("[ measured ]   %3d %s\n", n, k.c_str());
+  EXPECT_EQ(fell, 0);
+  ASSERT_GT(beyond, 0) << "no point beyond the arm's reach: the check checks nothing";
+  EXPECT_GE(beyondReached, 0.9 * beyond);
+}
+
+}  // namespace
+}  // namespace crawlsim
