@@ -16,8 +16,11 @@
 //    decision layer predicts to) is kept as margin_later, reported only: measured there it
 //    is below -0.04 m for every point, including reaches that were taken without a fall.
 // A point is inside the envelope when both hold. Nothing here reads the decision layer.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -29,6 +32,7 @@
 #include "control/ArmKinematics.h"
 #include "control/SupportPolygon.h"
 #include "sim/Simulation.h"
+#include "support/Process.h"
 
 namespace crawlsim::envelope {
 
@@ -226,6 +230,21 @@ inline std::vector<std::map<std::string, std::string>> readCsv(const std::string
     rows.push_back(row);
   }
   return rows;
+}
+
+// Runs `crawlsim sweep scenarios/sweeps/<file> --jobs 2 --quiet` into a fresh temporary folder
+// and returns its results.csv; none (and a test failure) when the command fails.
+inline std::vector<std::map<std::string, std::string>> runSweep(const std::string& file) {
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("crawlsim_" + file.substr(0, file.find('.')));
+  std::filesystem::remove_all(out);
+  const auto r = test::runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/sweeps/" + file +
+                                   " --jobs 2 --quiet --out " + out.string());
+  if (r.code != 0) {
+    ADD_FAILURE() << file << ": exit " << r.code << "\n" << r.output;
+    return {};
+  }
+  return readCsv(test::slurp(out / "results.csv"));
 }
 
 }  // namespace crawlsim::envelope

@@ -9,13 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <map>
 
 #include "MarkEnvelope.h"
-#include "support/Process.h"
-
-namespace fs = std::filesystem;
 
 namespace crawlsim {
 namespace {
@@ -23,12 +19,7 @@ namespace {
 using namespace envelope;
 
 TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
-  const fs::path out = fs::temp_directory_path() / "crawlsim_mark_envelope_planned";
-  fs::remove_all(out);
-  const auto r = test::runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) +
-                                   "/scenarios/sweeps/mark_envelope_planned.lua --jobs 2 --quiet --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const auto rows = readCsv(test::slurp(out / "results.csv"));
+  const auto rows = runSweep("mark_envelope_planned.lua");
   ASSERT_EQ(rows.size(), 154u);
   const auto landings = findLandings();
   const double margin = ControllerParams{}.decision.safety_margin;

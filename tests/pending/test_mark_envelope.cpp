@@ -26,13 +26,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <map>
 
 #include "../MarkEnvelope.h"
-#include "../support/Process.h"
-
-namespace fs = std::filesystem;
 
 namespace crawlsim {
 namespace {
@@ -40,12 +36,7 @@ namespace {
 using namespace envelope;
 
 TEST(MarkEnvelopePending, WidenedSweepReachesNinetyPercentOrMissesOnlyOutsideTheEnvelope) {
-  const fs::path out = fs::temp_directory_path() / "crawlsim_mark_envelope";
-  fs::remove_all(out);
-  const auto r = test::runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) +
-                                   "/scenarios/sweeps/mark_envelope.lua --jobs 2 --quiet --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const auto rows = readCsv(test::slurp(out / "results.csv"));
+  const auto rows = runSweep("mark_envelope.lua");
   const auto landings = findLandings();
   const double margin = ControllerParams{}.decision.safety_margin;
   int reached = 0, reachedOutside = 0, exactMisses = 0, outsideKin = 0, outsideSafe = 0, inside = 0, fell = 0, laterUnsafe = 0;
