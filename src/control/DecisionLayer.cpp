@@ -212,10 +212,15 @@ bool DecisionLayer::isPlannedForLaterLanding(const Context& ctx, const Mark& m, 
   // Reached for one landing early, a seeded course's stones 5-13 cm ahead of their landing
   // touched down 4-13 cm short (tests/test_course.cpp, AMarkPlannedForALaterLandingWaitsForIt).
   if (!p_->planner.enabled || m.planned_landing <= 1) return false;
-  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-  const Eigen::Vector2d bias = getLandingBias(ctx, h);
-  const Eigen::Vector2d rel(m.x - land.x() - bias.x(), m.y - land.y() - bias.y());
+  const Eigen::Vector2d rel = Eigen::Vector2d(m.x, m.y) - calcCalibratedLanding(ctx, h);
   return calcTorsoForward(*ctx.sensors).dot(rel) > p_->planner.forward_reach;
+}
+
+Eigen::Vector2d DecisionLayer::calcCalibratedLanding(const Context& ctx, Hand h) const {
+  const int hi = static_cast<int>(h);
+  if (scan_t_[hi] == ctx.t) return scan_landing_[hi];  // this step's scan (findCandidates) has it
+  const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
+  return land.head<2>() + getLandingBias(ctx, h);
 }
 
 Eigen::Vector2d DecisionLayer::getLandingBias(const Context& ctx, Hand h) const {
@@ -343,12 +348,7 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
 }
 
 void DecisionLayer::trackClosestLanding(const Context& ctx, Mark& m, Hand h) {
-  Eigen::Vector2d landing = scan_landing_[static_cast<int>(h)];  // this scan's (findCandidates)
-  if (scan_t_[static_cast<int>(h)] != ctx.t) {
-    const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
-    const Eigen::Vector2d bias = getLandingBias(ctx, h);
-    landing = Eigen::Vector2d(land.x() + bias.x(), land.y() + bias.y());
-  }
+  const Eigen::Vector2d landing = calcCalibratedLanding(ctx, h);
   const double d = std::hypot(landing.x() - m.x, landing.y() - m.y);
   if (m.closest_landing_m >= 0 && d >= m.closest_landing_m) return;
   m.closest_landing_m = d;

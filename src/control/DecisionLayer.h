@@ -134,6 +134,9 @@ class DecisionLayer {
   // and m lies ahead of this landing by more than planner.forward_reach: the default
   // isReachable lets it wait for that landing.
   bool isPlannedForLaterLanding(const Context& ctx, const Mark& m, Hand h) const;
+  // Where the rhythm alone would land hand h, with that calibration (world x, y): the
+  // natural landing a reach corrects from (this step's scan's when it made one).
+  Eigen::Vector2d calcCalibratedLanding(const Context& ctx, Hand h) const;
   // Calibrated landing error of natural steps at the current swing progress.
   Eigen::Vector2d getLandingBias(const Context& ctx, Hand h) const;
 

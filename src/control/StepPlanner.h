@@ -65,8 +65,7 @@ class StepPlanner {
       // reach's contact point, the plans after each reach were off by the reach's correction.
       const Hand h = static_cast<Hand>(hi);
       const bool reach = d.getTask(h).phase != DecisionLayer::TaskPhase::Idle;
-      const Eigen::Vector2d p = reach ? Eigen::Vector2d(d.predictNaturalLanding(ctx, h).head<2>() + d.getLandingBias(ctx, h))
-                                      : Eigen::Vector2d(s.contact[hi].point.head<2>());
+      const Eigen::Vector2d p = reach ? d.calcCalibratedLanding(ctx, h) : Eigen::Vector2d(s.contact[hi].point.head<2>());
       // The stride at the base amplitude: each settled stride over the mean factor on mu
       // since the last landing (the stride is about proportional to mu: 0.195 m at 0.2,
       // 0.285 m at 0.3). Measured only while the factor stayed 1, the first strides from
