@@ -232,6 +232,7 @@ TEST(MarksCost, FarMarksLeaveTheRunAsWithoutThem) {
 // of the torso, so no candidate can lie beyond it; and the bound is not vacuous (within 3x).
 TEST(MarksCost, CandidateRadiusBoundsEveryScansCandidates) {
   ControllerParams params;
+  params.decision.reach_window_end = 0.85;  // scans over most of the swing, not only the default window's start
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   for (int i = 0; i <= 20; ++i) {

@@ -33,18 +33,18 @@ const crawlsim::ParamSpec& spec(const char* group, const char* name) { return cr
 }  // namespace
 
 TEST(ParamRelations, ReachWindowStartAfterItsEndIsRefusedNamingBoth) {
-  crawlsim::ControllerParams p;  // window [0.15, 0.85]
+  crawlsim::ControllerParams p;  // window [0.15, 0.4]
   const auto& start = spec("decision", "reach_window_start");
   const auto& end = spec("decision", "reach_window_end");
   const std::string err = crawlsim::setParam(p, start, 0.9);
-  EXPECT_NE(err.find("decision.reach_window_start = 0.9 must not exceed decision.reach_window_end = 0.85"), std::string::npos)
+  EXPECT_NE(err.find("decision.reach_window_start = 0.9 must not exceed decision.reach_window_end = 0.4"), std::string::npos)
       << err;
   EXPECT_NE(err.find("set decision.reach_window_end first"), std::string::npos) << err;
   EXPECT_EQ(p.decision.reach_window_start, 0.15) << "a refused write leaves the value";
   const std::string errEnd = crawlsim::setParam(p, end, 0.1);
   EXPECT_NE(errEnd.find("decision.reach_window_start = 0.15 must not exceed decision.reach_window_end = 0.1"), std::string::npos)
       << errEnd;
-  EXPECT_EQ(p.decision.reach_window_end, 0.85);
+  EXPECT_EQ(p.decision.reach_window_end, 0.4);
   // Moving the window in the order the message says works; start == end is a valid window.
   EXPECT_EQ(crawlsim::setParam(p, end, 0.95), "");
   EXPECT_EQ(crawlsim::setParam(p, start, 0.95), "");
@@ -86,14 +86,14 @@ TEST(ParamRelations, ReplPrintsTheErrorAndKeepsTheValue) {
                               "print('start', decision.reach_window_start)\n");
   const CommandResult r = crawlsim::test::runShell(std::string(CRAWLSIM_EXE) + " repl < " + in.string());
   EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_TRUE(has(r, "decision.reach_window_start = 0.9 must not exceed decision.reach_window_end = 0.85")) << r.output;
+  EXPECT_TRUE(has(r, "decision.reach_window_start = 0.9 must not exceed decision.reach_window_end = 0.4")) << r.output;
   EXPECT_TRUE(has(r, "start\t0.15")) << r.output;
 }
 
 TEST(ParamRelations, SweepChecksEachPointsValuesTogether) {
   const fs::path d = scratch("sweep");
   const std::string base = std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/crawl_only.lua";
-  // start 0.9 with the default end (0.85) breaks the window, with end 0.95 it does not:
+  // start 0.9 with the default end (0.4) breaks the window, with end 0.95 it does not:
   // the axes are applied together, so their order does not matter.
   auto sweepWithEnd = [&](const std::string& name, const std::string& end) {
     const fs::path file = writeIn(d, name + ".lua",

@@ -47,7 +47,15 @@ struct DiscreteParams {
 // Decision layer, paper Fig. 2 and section IV.
 struct DecisionParams {
   double reach_window_start = 0.15;  // swing progress (0..1) before which no reach starts
-  double reach_window_end = 0.85;    // ... and after which it is too late this swing
+  // ... and after which it is too late this swing. A reach started in the last ~0.15 s
+  // before the hand lands cannot move it (the primitive needs ~0.19 s): on 100 seeded courses
+  // (tests/diag, course configuration, window end 0.85) 77 of 661 reaches began that late,
+  // for marks the IK took only at the end of the swing, and 4 % of them touched down within
+  // 3 cm (92 % of those begun 0.25-0.35 s ahead). Seeded courses reached within 3 cm, seeds
+  // 1-200 / 201-400: 0.85 967 / 962 of 1600, 0.5 1010 / -, 0.45 1020 / -, 0.4 1025 / 999,
+  // 0.3 502 of 800 (seeds 1-100, 0.4: 524). The default sweeps (mark_offsets, mark_envelope,
+  // mark_envelope_planned) reach as many points either way.
+  double reach_window_end = 0.4;
   // s of continuous contact within the radius = reached. The paper's 0.5 s was "half of"
   // the phase its hand was down; here a hand is down 0.70 s of a 1.024 s cycle
   // (crawl_only.lua, every stance after 3 s), so half of it is 0.35 s. 0.5 s left a hand

@@ -9,6 +9,11 @@
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
 //     in the heading frame, with the mark's offset outward of its hand's natural track and
 //     from its closest natural landing (Mark::closest_ahead_m, closest_outward_m);
+//   Diag.ReachBudget: each reach touchdown's error split into the aim, the torso against its
+//     prediction, the rhythm's part, the primitive's lag and the servos (mean and sd, forward
+//     and outward); DIAG_VERBOSE a line per touchdown with its lead (reach start to touchdown),
+//     DIAG_LATE the judgements through the swing of each reach begun < 0.15 s before landing,
+//     DIAG_NATURAL the same split for natural steps;
 //   Diag.SkidTrace: one hand's contact, joint rates and torso speed step by step from
 //     DIAG_T (s) on DIAG_SEED's course (DIAG_HAND 0 left, 1 right);
 //   Diag.PlanTrace: DIAG_SEED's course: the planner's plan at each change, each landing;
@@ -75,9 +80,13 @@ TEST(Diag, Courses) {
   int reached = 0, total = 0, reaches = 0, slid1 = 0, falls = 0, slidOver = 0, skidMost = 0, skidAlone = 0;
   std::map<std::string, int> why;
   for (int seed = s0; seed <= s1; ++seed) {
+    if (std::getenv("DIAG_ALLMARKS")) std::printf("SEED %d\n", seed);
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p);
     for (const auto& m : r.marks) {
       const bool ok = m.reached && m.error_m && *m.error_m <= 0.03;
+      if (std::getenv("DIAG_ALLMARKS"))
+        std::printf("MK seed %d %s ok %d ahead %+.4f out %+.4f err %.4f why %s\n", seed, m.id.c_str(), int(ok), m.closest_ahead_m,
+                    m.closest_outward_m, m.error_m.value_or(-1), ok ? "-" : reasonClass(explainMiss(m, p.decision.reach_distance)).c_str());
       reached += ok;
       ++total;
       if (ok) continue;
@@ -272,5 +281,181 @@ TEST(Diag, RandomMu) {
     }
   }
 }
+
+
+// Where a reach's touchdown error comes from: at each reach touchdown the error (contact -
+// mark, heading frame) is split into the aim (predicted hand at the IK angles from the torso
+// predicted at stance onset, minus the mark), the torso's pose against its prediction, the
+// rhythm's part at touchdown against its value at the predicted onset (early / late landing),
+// the discrete primitive's lag behind its goal, the servos' error, and contact point minus
+// hand centre. Printed: mean and sd of each, forward and outward.
+TEST(Diag, ReachBudget) {
+  const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
+  ControllerParams params = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  constexpr int K = 7;
+  const char* names[K] = {"aim", "torso", "rhythm", "lag", "servo", "contact", "total"};
+  std::vector<std::array<Eigen::Vector2d, K>> rows;
+  std::vector<std::array<double, 5>> extra;  // dt to onset, mark ahead of landing, ok, hand, lead
+  for (int seed = s0; seed <= s1; ++seed) {
+    Simulation sim(model(), &params, PhysicsOptions{});
+    sim.initialize();
+    for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+    struct Rec { bool valid = false; ArmAngles ik; Eigen::Vector3d P; Eigen::Matrix3d R; double onset = 0, onset_t = 0; int mark = -1; Eigen::Vector2d land; };
+    std::array<Rec, 2> rec{};
+    std::array<DecisionLayer::TaskPhase, 2> was{};
+    std::array<std::map<int, std::vector<double>>, 2> first;
+    std::array<std::map<int, std::vector<std::array<double, 5>>>, 2> hist;
+    auto m_lead = [&](int hi) {
+      const auto& task = sim.controller().decision().getTask(static_cast<Hand>(hi));
+      const Mark& m = sim.controller().decision().marks()[task.mark];
+      return m.reach_start_s ? sim.getSensors().time - *m.reach_start_s : -1.0;
+    };
+    const long n = std::lround(25.0 / sim.getStepSize());
+    for (long k = 0; k < n; ++k) {
+      sim.step();
+      const auto& s = sim.getSensors();
+      auto& c = sim.controller();
+      auto& d = c.decision();
+      DecisionLayer::Context ctx{s.time, &s, &c.getCpgState(), &c.getCpg(), {}};
+      ctx.step = sim.getStepSize();
+      for (int hi = 0; hi < 2; ++hi) {
+        const Hand h = static_cast<Hand>(hi);
+        const auto& task = d.getTask(h);
+        const Limb limb = armOf(h);
+        if (task.phase == DecisionLayer::TaskPhase::Contact && was[hi] == DecisionLayer::TaskPhase::Swing && rec[hi].valid &&
+            rec[hi].mark == task.mark) {
+          const Mark& m = d.marks()[task.mark];
+          const Eigen::Vector2d fwd = calcTorsoForward(s);
+          const double side = hi == 0 ? 1 : -1;
+          auto frame = [&](const Eigen::Vector2d& v) {
+            return Eigen::Vector2d(fwd.dot(v), side * (fwd.x() * v.y() - fwd.y() * v.x()));
+          };
+          const ArmGeometry& a = d.arm(h);
+          auto world = [&](const ArmAngles& q) {
+            return Eigen::Vector2d((s.torso_position + s.torso_rotation * calcArmForwardKinematics(a, q)).head<2>());
+          };
+          const int jf = jointIndex(limb, LimbJoint::Flex), ja = jointIndex(limb, LimbJoint::Abd), je = jointIndex(limb, LimbJoint::Distal);
+          const ArmAngles qa{s.q[jf], s.q[ja], s.q[je]};
+          const ArmAngles qc{c.calcRhythmicTarget(jf) + c.getDiscrete(jf), c.calcRhythmicTarget(ja) + c.getDiscrete(ja),
+                             c.calcRhythmicTarget(je) + c.getDiscrete(je)};
+          const double flexRhythmNow = c.calcRhythmicTarget(jf);
+          // ik angles shifted by the rhythm's difference now vs at onset (flex, abd, elbow lift)
+          const ArmAngles ik = rec[hi].ik;
+          const ArmAngles qgoalNow{ik.flex + (flexRhythmNow - rec[hi].onset), ik.abd + (c.calcRhythmicTarget(ja) - model().joint(limb, LimbJoint::Abd).posture),
+                                   ik.elbow + (c.calcRhythmicTarget(je) - model().joint(limb, LimbJoint::Distal).posture)};
+          const Eigen::Vector2d Hpred = (rec[hi].P + rec[hi].R * calcArmForwardKinematics(a, ik)).head<2>();
+          const Eigen::Vector2d Hik = world(ik), Hgoal = world(qgoalNow), Hcmd = world(qc), Hact = world(qa);
+          const Eigen::Vector2d mk(m.x, m.y), cp = s.contact[hi].point.head<2>();
+          std::array<Eigen::Vector2d, K> row{frame(Hpred - mk), frame(Hik - Hpred), frame(Hgoal - Hik), frame(Hcmd - Hgoal),
+                                             frame(Hact - Hcmd), frame(cp - Hact), frame(cp - mk)};
+          rows.push_back(row);
+          extra.push_back({s.time - rec[hi].onset_t, frame(mk - rec[hi].land).x(), (cp - mk).norm() <= 0.03 ? 1.0 : 0.0, double(hi), m.reach_start_s ? s.time - *m.reach_start_s : -1.0});
+        }
+        if (task.phase == DecisionLayer::TaskPhase::Idle) {
+          const double prog = d.calcSwingProgress(ctx, h);
+          if (prog < 0) first[hi].clear(), hist[hi].clear();
+          if (prog >= params.decision.reach_window_start && prog <= params.decision.reach_window_end) {
+            const Eigen::Vector2d land = d.calcCalibratedLanding(ctx, h);
+            for (int mi = 0; mi < static_cast<int>(d.marks().size()); ++mi) {
+              const Mark& m = d.marks()[mi];
+              if (!m.active || m.reached || m.passed || !m.hand || *m.hand != h) continue;
+              const double dist = std::hypot(land.x() - m.x, land.y() - m.y);
+              if (dist > 0.3) continue;
+              const bool ik = d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h)).reachable;
+              const bool wait = d.isPlannedForLaterLanding(ctx, m, h);
+              const Eigen::Vector2d fwd = calcTorsoForward(s);
+              const double ahead = fwd.dot(Eigen::Vector2d(m.x, m.y) - land);
+              auto& f = first[hi][mi];
+              if (f.empty()) f = {prog, dist, double(ik), double(wait), ahead};
+              // the last time each condition changed
+              hist[hi][mi].push_back({prog, dist, double(ik), double(wait), ahead});
+            }
+          }
+        }
+        if (task.phase == DecisionLayer::TaskPhase::Contact && was[hi] == DecisionLayer::TaskPhase::Swing && m_lead(hi) < 0.15 && std::getenv("DIAG_LATE")) {
+          const auto& hv = hist[hi][task.mark];
+          std::printf("LATE seed %d %s lead %.3f:", seed, d.marks()[task.mark].id.c_str(), m_lead(hi));
+          for (std::size_t j = 0; j < hv.size(); j += std::max<std::size_t>(1, hv.size() / 8))
+            std::printf(" [p %.2f d %.3f ik %d w %d a %+.3f]", hv[j][0], hv[j][1], int(hv[j][2]), int(hv[j][3]), hv[j][4]);
+          if (!hv.empty()) std::printf(" last [p %.2f d %.3f ik %d w %d a %+.3f]", hv.back()[0], hv.back()[1], int(hv.back()[2]), int(hv.back()[3]), hv.back()[4]);
+          std::printf("\n");
+        }
+        was[hi] = task.phase;
+        if (task.phase == DecisionLayer::TaskPhase::Swing) {
+          const Mark& m = d.marks()[task.mark];
+          const ArmIkResult ik = d.solveReachIk(h, d.calcMarkInTorso(ctx, m, h));
+          if (!ik.reachable) continue;
+          rec[hi].valid = true, rec[hi].ik = ik.angles, rec[hi].P = d.predictTorsoPosition(ctx, h), rec[hi].R = s.torso_rotation;
+          rec[hi].onset = d.predictRhythmicFlexAtStanceOnset(ctx, h);
+          rec[hi].onset_t = s.time + d.stanceOnset(ctx, h).time;
+          rec[hi].mark = task.mark;
+          rec[hi].land = d.calcCalibratedLanding(ctx, h);
+        } else if (task.phase == DecisionLayer::TaskPhase::Idle && std::getenv("DIAG_NATURAL")) {
+          // Natural steps: the same split with the rhythm's angles at the predicted onset as
+          // the "IK", and the calibrated landing as the "mark".
+          const double prog = d.calcSwingProgress(ctx, h);
+          if (prog < 0) {
+            if (rec[hi].valid && rec[hi].mark == -2 && s.contact[hi].touching) {
+              const Eigen::Vector2d fwd = calcTorsoForward(s);
+              const double side = hi == 0 ? 1 : -1;
+              auto frame = [&](const Eigen::Vector2d& v) {
+                return Eigen::Vector2d(fwd.dot(v), side * (fwd.x() * v.y() - fwd.y() * v.x()));
+              };
+              const ArmGeometry& a = d.arm(h);
+              auto world = [&](const ArmAngles& q) {
+                return Eigen::Vector2d((s.torso_position + s.torso_rotation * calcArmForwardKinematics(a, q)).head<2>());
+              };
+              const int jf = jointIndex(limb, LimbJoint::Flex), ja = jointIndex(limb, LimbJoint::Abd), je = jointIndex(limb, LimbJoint::Distal);
+              const ArmAngles qa{s.q[jf], s.q[ja], s.q[je]};
+              const ArmAngles qc{c.calcRhythmicTarget(jf) + c.getDiscrete(jf), c.calcRhythmicTarget(ja) + c.getDiscrete(ja),
+                                 c.calcRhythmicTarget(je) + c.getDiscrete(je)};
+              const ArmAngles ik = rec[hi].ik;
+              const ArmAngles qn{c.calcRhythmicTarget(jf), c.calcRhythmicTarget(ja), c.calcRhythmicTarget(je)};
+              const Eigen::Vector2d Hpred = (rec[hi].P + rec[hi].R * calcArmForwardKinematics(a, ik)).head<2>();
+              const Eigen::Vector2d Hik = world(ik), Hgoal = world(qn), Hcmd = world(qc), Hact = world(qa);
+              const Eigen::Vector2d cp = s.contact[hi].point.head<2>();
+              std::array<Eigen::Vector2d, K> row{frame(Hpred - rec[hi].land), frame(Hik - Hpred), frame(Hgoal - Hik), frame(Hcmd - Hgoal),
+                                                 frame(Hact - Hcmd), frame(cp - Hact), frame(cp - rec[hi].land)};
+              rows.push_back(row);
+              extra.push_back({s.time - rec[hi].onset_t, 0.0, 1.0, double(hi), -1.0});
+              rec[hi].valid = false;
+            } else if (!s.contact[hi].touching) {
+              rec[hi].valid = false;
+            }
+            continue;
+          }
+          if (prog > 0.6) {
+            rec[hi].valid = true, rec[hi].mark = -2, rec[hi].P = d.predictTorsoPosition(ctx, h), rec[hi].R = s.torso_rotation;
+            rec[hi].ik = ArmAngles{d.predictRhythmicFlexAtStanceOnset(ctx, h), model().joint(limb, LimbJoint::Abd).posture,
+                                   model().joint(limb, LimbJoint::Distal).posture};
+            rec[hi].onset_t = s.time + d.stanceOnset(ctx, h).time;
+            rec[hi].land = d.calcCalibratedLanding(ctx, h);
+          }
+        } else if (task.phase == DecisionLayer::TaskPhase::Idle) {
+          rec[hi].valid = false;
+        }
+      }
+    }
+  }
+  const std::size_t N = rows.size();
+  std::printf("[ diag ] %zu reach touchdowns\n", N);
+  for (int i = 0; i < K; ++i) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero(), sq = Eigen::Vector2d::Zero();
+    for (const auto& r : rows) mean += r[i];
+    mean /= double(N);
+    for (const auto& r : rows) sq += (r[i] - mean).cwiseProduct(r[i] - mean);
+    sq = (sq / double(N)).cwiseSqrt();
+    std::printf("[ diag ] %-8s fwd %+.4f sd %.4f   out %+.4f sd %.4f\n", names[i], mean.x(), sq.x(), mean.y(), sq.y());
+  }
+  if (std::getenv("DIAG_VERBOSE"))
+    for (std::size_t j = 0; j < N; ++j) {
+      std::printf("RB dt %+.3f ahead %+.3f ok %d hand %d lead %.3f", extra[j][0], extra[j][1], int(extra[j][2]), int(extra[j][3]), extra[j][4]);
+      for (int i = 0; i < K; ++i) std::printf(" %s %+.4f %+.4f", names[i], rows[j][i].x(), rows[j][i].y());
+      std::printf("\n");
+    }
+}
+
 }  // namespace
 }  // namespace crawlsim
