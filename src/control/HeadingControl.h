@@ -21,7 +21,7 @@ class HeadingControl {
   void reset();
   // Advances by dt with the torso's current yaw (rad). engaged = false keeps steer at 0
   // exactly (the measured heading is still filtered). course_yaw: a world yaw to steer to
-  // instead of heading.target (the course guide's).
+  // instead of heading.target (the course guide's), at heading.follow_gain.
   void update(double yaw, double dt, bool engaged, std::optional<double> course_yaw = std::nullopt);
 
   // Fraction added to the right hip's flexion amplitude and taken off the left's
@@ -58,7 +58,8 @@ inline void HeadingControl::update(double yaw, double dt, bool engaged, std::opt
   const double target = course_yaw ? *course_yaw - yaw0_ : p_->target * M_PI / 180.0;
   double err = target - yaw_filt_;
   err -= 2 * M_PI * std::round(err / (2 * M_PI));
-  const double want = std::clamp(p_->gain * err, -p_->max_steer, p_->max_steer);
+  const double gain = course_yaw ? p_->follow_gain : p_->gain;  // the course guide's loop has its own
+  const double want = std::clamp(gain * err, -p_->max_steer, p_->max_steer);
   // Rate-limited: the stride asymmetry changes smoothly (no step in the joint targets).
   const double maxStep = p_->max_steer_rate * dt;
   steer_ += std::clamp(want - steer_, -maxStep, maxStep);

@@ -125,7 +125,16 @@ struct HeadingParams {
   // two_marks.lua (marks 3 cm outward of two natural landings) steering to each mark's line
   // weaved the torso and the second hand left its mark 0.004 s before the touch time.
   bool follow_marks = false;
-  double lookahead = 0.6;      // m ahead of the torso the guide aims at
+  // m ahead of the torso the guide aims at, and the steer per rad of heading error while it
+  // does. The guide's pure pursuit closes a loop on the torso's lateral position through the
+  // heading hold's lag (~1/(gain x 0.4 rad/s) s): at 0.6 m and 1.0 the torso swung 0.2 m left
+  // and back over ~3 m on seeded course 1, and marks lay more than 6 cm beside their closest
+  // natural landing in 22 % of cases (100 seeded courses). Seeded courses (tests/diag, marks
+  // within 3 cm, seeds 1-100 / 101-200): 0.6 m, 1.0: 524 / 501 of 800; 0.8 m, 1.0: 529 / 515;
+  // 0.8 m, 1.5: 552 / 526 (seeds 201-400, run once after: 999 -> 1056 of 1600); 0.8 m, 2.0:
+  // 540; 0.8 m, 2.5: 518 and a fall; 1.0 m, 2.0: 525; 0.4 m, 1.0: 491; 0.9 m, 1.0: 504.
+  double lookahead = 0.8;
+  double follow_gain = 1.5;
   // rad of hip abduction stride per unit of steer. At the full steer (0.3; heading.hold,
   // target -90) the flexion asymmetry alone turned the crawl -12.6 deg from 2 s to 12 s,
   // with 0.5 rad of sway per unit -71.0 deg (Course.HipSwayTurnsTheCrawlFasterThan...).

@@ -78,6 +78,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("heading", "filter_time", "s", 0.01, 5, "low-pass of the measured heading (the trot wobbles it within a cycle)", CRAWLSIM_REF(heading.filter_time)),
       flag("heading", "follow_marks", "on: while marks lie ahead, steer along the course they lay out instead of to heading.target", CRAWLSIM_FLAG(heading.follow_marks)),
       number("heading", "lookahead", "m", 0.1, 3, "distance ahead of the torso the course guide aims at", CRAWLSIM_REF(heading.lookahead)),
+      number("heading", "follow_gain", "1/rad", 0, 10, "stride asymmetry per rad of heading error while the course guide steers", CRAWLSIM_REF(heading.follow_gain)),
       number("heading", "hip_sway", "rad", 0, 1, "hip abduction stride per unit of steer (turns the robot through the legs' sideways push)", CRAWLSIM_REF(heading.hip_sway)),
       flag("planner", "enabled", "on: shorten the strides before a mark so the chosen hand's natural landing meets it", CRAWLSIM_FLAG(planner.enabled)),
       number("planner", "horizon", "m", 0, 5, "distance ahead of the torso from which a mark is planned for", CRAWLSIM_REF(planner.horizon)),

@@ -85,8 +85,10 @@ TEST(Diag, Courses) {
     for (const auto& m : r.marks) {
       const bool ok = m.reached && m.error_m && *m.error_m <= 0.03;
       if (std::getenv("DIAG_ALLMARKS"))
-        std::printf("MK seed %d %s ok %d ahead %+.4f out %+.4f err %.4f why %s\n", seed, m.id.c_str(), int(ok), m.closest_ahead_m,
-                    m.closest_outward_m, m.error_m.value_or(-1), ok ? "-" : reasonClass(explainMiss(m, p.decision.reach_distance)).c_str());
+        std::printf("MK seed %d %s ok %d ahead %+.4f out %+.4f err %.4f laid %+.4f why %s\n", seed, m.id.c_str(), int(ok), m.closest_ahead_m,
+                    m.closest_outward_m, m.error_m.value_or(-1),
+                    (m.hand && *m.hand == Hand::Left ? 1.0 : -1.0) * (m.y - (m.hand && *m.hand == Hand::Left ? leftY : rightY)),
+                    ok ? "-" : reasonClass(explainMiss(m, p.decision.reach_distance)).c_str());
       reached += ok;
       ++total;
       if (ok) continue;
