@@ -83,7 +83,18 @@ const std::array<const char*, ScenarioApi::kNumRules>& ScenarioApi::ruleNames() 
 
 void ScenarioApi::setRule(int rule, int ref) {
   run_.rule_refs[rule] = ref;  // the old function stays referenced: a restored state may use it
-  if (port_.isRunning() && rule == kRelease) port_.updRules().release_before_reached = ref != LUA_NOREF;
+  if (!port_.isRunning()) return;
+  DecisionRules& d = port_.updRules();
+  if (rule == kRelease) d.release_before_reached = ref != LUA_NOREF;
+  declarePurityOfRules();
+}
+
+// The wrappers call Lua only for a rule a script set; with none set they are the defaults,
+// and the step planner may branch the run to forecast (a Lua rule's effects would repeat).
+void ScenarioApi::declarePurityOfRules() {
+  for (const int ref : run_.rule_refs)
+    if (ref != LUA_NOREF) return;
+  port_.declareRulesPure();
 }
 
 void ScenarioApi::callRule(int nargs, const char* what, double t) {
@@ -160,6 +171,7 @@ void ScenarioApi::installRules() {
     if (r) return *r;
     return m.reached && defRelease(ctx, m, h, task);  // the default only once reached
   };
+  declarePurityOfRules();
 }
 
 }  // namespace crawlsim

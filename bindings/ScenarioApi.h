@@ -126,6 +126,7 @@ class ScenarioApi : public RunObserver {
  private:
   void installGlobals();
   void installRules();   // wraps the decision layer's rules (attach)
+  void declarePurityOfRules();  // pure while no Lua rule is set (DecisionLayer::declareRulesPure)
   void callHandlers(const std::string& event, const std::function<int(lua_State*)>& push);
 
   LuaSandbox& lua_;

@@ -221,6 +221,7 @@ TEST(Course, APlanAfterAReachStartsFromTheNaturalLanding) {
   a.id = "a", a.hand = Hand::Left, a.x = left[0].x() - 0.05, a.y = left[0].y();
   b.id = "b", b.hand = Hand::Left, b.x = left[0].x() + 3 * stride, b.y = left[0].y();
   params.planner.enabled = true;
+  params.planner.forecast = false;  // the plan's own model, made at touchdowns only
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   sim.controller().decision().addMark(a);

@@ -23,7 +23,8 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
   ASSERT_EQ(rows.size(), 154u);
   const auto landings = findLandings();
   const double margin = ControllerParams{}.decision.safety_margin;
-  int reached = 0, fell = 0, beyond = 0, beyondReached = 0;
+  int reached = 0, fell = 0, beyond = 0, beyondReached = 0, missedInside = 0;
+  std::map<std::string, int> insideReasons;
   std::string beyondPoints;
   std::map<std::string, int> reasons;
   for (const auto& row : rows) {
@@ -34,6 +35,7 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
     fell += row.at("fell") == "1";
     if (!ok) ++reasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
     const Verdict v = judge(landings[static_cast<int>(h)], dx, dy, margin);
+    if (!ok && v.inside()) ++missedInside, ++insideReasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
     if (dx > 0 && std::abs(dy) <= 0.03 + 1e-9 && !v.kinematic) {
       ++beyond;
       beyondReached += ok;
@@ -47,6 +49,10 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
               beyondReached, beyond);
   std::printf("[ measured ]   those points (hand dx/dy):%s\n", beyondPoints.c_str());
   for (const auto& [k, n] : reasons) std::printf("[ measured ]   %3d %s\n", n, k.c_str());
+  // The whole sweep's bar, for the report: misses the envelope (the arm at the natural
+  // landing, the safety check) says were possible.
+  std::printf("[ measured ] %d of the %d misses inside the envelope:\n", missedInside, 154 - reached);
+  for (const auto& [k, n] : insideReasons) std::printf("[ measured ]   %3d %s\n", n, k.c_str());
   EXPECT_EQ(fell, 0);
   ASSERT_GT(beyond, 0) << "no point beyond the arm's reach: the check checks nothing";
   EXPECT_GE(beyondReached, 0.9 * beyond);

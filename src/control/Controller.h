@@ -44,6 +44,7 @@ class Controller {
   const HeadingControl& heading() const { return heading_; }
   const CourseGuide& guide() const { return guide_; }
   const StepPlanner& planner() const { return planner_; }
+  StepPlanner& updPlanner() { return planner_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }
   const ControllerParams& params() const { return *params_; }

@@ -105,8 +105,14 @@ class DecisionLayer {
     bool release_before_reached = false;
   };
   const Rules& getRules() const { return rules_; }
-  Rules& updRules() { return rules_; }
-  void setRules(Rules rules) { rules_ = std::move(rules); }
+  // Replacing a rule makes the rules impure until declared pure again: a replaced rule may
+  // act outside the run (a script's counter, a test's tally), so the run is not branched
+  // to forecast landings (StepPlanner's forecast) unless whoever replaced them says they
+  // act on the run alone (the scripting layer's wrappers while no Lua rule is set).
+  Rules& updRules() { return rules_pure_ = false, rules_; }
+  void setRules(Rules rules) { rules_pure_ = false, rules_ = std::move(rules); }
+  void declareRulesPure() { rules_pure_ = true; }
+  bool areRulesPure() const { return rules_pure_; }
 
   // Shared computations, public for rules and tests.
   // Torso-frame IK target of a mark (hand centre press_depth below the surface), seen
@@ -200,6 +206,7 @@ class DecisionLayer {
   std::array<int, 2> live_witness_{{-1, -1}};  // findCandidates: a mark last found live near the hand, or -1
   std::vector<ReachEvent> events_;
   Rules rules_;
+  bool rules_pure_ = true;  // the defaults
 };
 
 // The decision layer's replaceable rules: canStartReach, chooseHand, isReachable,

@@ -165,6 +165,15 @@ struct PlannerParams {
   // half cycle at 1/s made the crawl stumble (StepPlanner.h). 200 seeded courses: 0.15 908
   // of 1600, 0.25 919, 0.35 881, 0.5 904, 1.0 858 (min_scale 0.75).
   double max_rate = 0.25;
+  // On: each plan is made again with the landings a copy of the run, crawled on with the
+  // plan's factors, shows (StepPlanner's forecast, Simulation::step), and plans are also made
+  // between touchdowns, every replan_period. Off: the plan's own model alone, at touchdowns.
+  // Seeded courses (tests/diag, seeds 1-100, marks within 3 cm): off 552 of 800; at
+  // touchdowns only 604; and once 0.17 s after each 639; every 0.25 s 633, 0.17 s 647, 0.1 s
+  // 639 and a fall. Two landings of each hand forecast: three gave 601, a second forecast
+  // after the corrected plan 590 (at touchdowns only). It costs a copy crawling ~2 s per plan.
+  bool forecast = true;
+  double replan_period = 0.17;  // s
 };
 
 struct ControllerParams {

@@ -35,6 +35,8 @@ class StepPlanner {
     scale_sum_ = {};
     scale_time_ = {};
     want_ = 1.0;
+    forecast_ = Forecast{};
+    next_plan_t_ = -1;
   }
 
   // Factor on cpg.mu for the next step (exactly 1 while idle).
@@ -46,6 +48,46 @@ class StepPlanner {
     double target_scale = 1.0;
   };
   const Plan& getPlan() const { return plan_; }
+
+  // The forecast (planner.forecast): the plan's model puts each landing at the hand's last
+  // one plus the travel its factors give, and after a reach that was off by 6 cm (robust sd,
+  // 1 s ahead). The run's own copy, branched at the plan and crawled on with the plan's
+  // factors (Simulation::step), says where the next landings come; the plan is made again at
+  // the next step with each landing moved by what the copy showed.
+  struct ForecastLandings {
+    std::array<std::vector<Eigen::Vector2d>, 2> points;  // each hand's next landings, in order
+  };
+  // A plan was made at this step and asks for its forecast.
+  bool wantsForecast() const { return forecast_.wanted; }
+  void dropForecast() { forecast_.wanted = false; }
+  // In the branch: crawl on with the plan's factors, one per half cycle, making no plan, and
+  // record the landings.
+  void beginForecast() {
+    forecast_.wanted = false;
+    forecast_.forced = true;
+    forecast_.next = 1;
+    forecast_.landings = ForecastLandings{};
+  }
+  // The branch has seen enough landings of both hands.
+  bool isForecastDone() const {
+    return forecast_.landings.points[0].size() >= kForecastLandings && forecast_.landings.points[1].size() >= kForecastLandings;
+  }
+  const ForecastLandings& getForecastLandings() const { return forecast_.landings; }
+  // The landings of the last forecast given back (for tests and logs).
+  const ForecastLandings& getLastForecast() const { return forecast_.given; }
+  // Back in the run: the landings the branch saw; the next step plans again with them.
+  void setForecast(const ForecastLandings& f) {
+    forecast_.wanted = false;  // the run was put back as it was when the plan asked
+    forecast_.given = f;
+    for (int hi = 0; hi < 2; ++hi) {
+      auto& c = forecast_.correction[hi];
+      c.clear();
+      const auto& pts = f.points[hi];
+      const auto& model = forecast_.modelled[hi];
+      for (std::size_t n = 0; n < std::min(pts.size(), model.size()); ++n) c.push_back(forecast_.fwd.dot(pts[n]) - model[n]);
+    }
+    forecast_.replan = true;
+  }
 
   void update(const DecisionLayer::Context& ctx, DecisionLayer& d, double dt) {
     const auto& s = *ctx.sensors;
@@ -77,12 +119,28 @@ class StepPlanner {
       }
       last_td_[hi] = p, last_td_valid_[hi] = true, last_reach_[hi] = reach;
       scale_sum_[hi] = scale_time_[hi] = 0;
+      if (forecast_.forced) forecast_.landings.points[hi].push_back(p);
     }
     // Re-planned at each step's touchdown (a step-to-step decision, like footstep planners):
     // predictions made mid-stance a whole stride ahead scattered by +-5 cm and a plan
     // re-solved every control step flipped between landings.
-    if (p_->enabled) {
-      if (onsetNow) want_ = plan(ctx, d);
+    if (forecast_.forced) {
+      // The branch: the plan's factor for each half cycle in turn, the last one held.
+      if (onsetNow && forecast_.next < forecast_.schedule.size()) want_ = forecast_.schedule[forecast_.next++];
+    } else if (p_->enabled) {
+      // With the forecast the plan is also made again between touchdowns, every
+      // replan_period (without it, plans made mid-stance a stride ahead scattered by +-5 cm).
+      const bool due = p_->forecast && p_->replan_period > 0 && next_plan_t_ >= 0 && ctx.t >= next_plan_t_;
+      if (onsetNow || due) {
+        next_plan_t_ = ctx.t + p_->replan_period;
+        forecast_.correction = {};
+        forecast_.replan = false;
+        want_ = plan(ctx, d);
+        forecast_.wanted = p_->forecast && plan_.mark >= 0;
+      } else if (forecast_.replan) {
+        forecast_.replan = false;
+        want_ = plan(ctx, d);
+      }
     } else {
       want_ = 1.0;
     }
@@ -194,7 +252,8 @@ class StepPlanner {
         if (!from.live) continue;
         for (int l = std::max(0, from.level - kMaxLevelStep); l <= std::min(levels - 1, from.level + kMaxLevelStep); ++l) {
           const double Bn = from.B + inc[l];
-          const double L = base[hi] + Bn, Lprev = base[hi] + from.Bprev;
+          const int n = (e + 1) / 2 - 1;  // this landing is hand hi's n-th next one (0 the first)
+          const double L = base[hi] + Bn + correction(hi, n), Lprev = base[hi] + from.Bprev + (n > 0 ? correction(hi, n - 1) : 0.0);
           double cost = from.cost + kSlowWeight * (1.0 - level[l]);
           for (const auto& jm : jm_) {
             if (jm.hand != hi) continue;
@@ -225,6 +284,24 @@ class StepPlanner {
       k = nd.prev;
     }
     const double want = level[firstLevel];
+    // The chosen path's factors and modelled landings (without the forecast's corrections),
+    // for the forecast's branch and what it shows.
+    forecast_.fwd = fwd;
+    forecast_.schedule.assign(kEvents, want);
+    for (auto& m : forecast_.modelled) m.clear();
+    {
+      std::array<int, kEvents + 1> lv{};
+      for (int e = kEvents, k = best; e >= 1; --e) {
+        const Node& nd = layers_[e][static_cast<std::size_t>(k)];
+        lv[e] = nd.level;
+        k = nd.prev;
+      }
+      for (int e = 1; e <= kEvents; ++e) {
+        forecast_.schedule[static_cast<std::size_t>(e - 1)] = level[lv[e]];
+        const int hi = (e % 2 == 1) ? B : A;
+        forecast_.modelled[hi].push_back(base[hi] + Bpath[e]);
+      }
+    }
     // Each mark's landing along the chosen path, for the decision layer: it does not reach
     // for a mark a landing early when a later one is planned to take it (Mark::planned_landing).
     // A landing planned outside [-forward_reach, back_reach] of its mark is no plan to wait for.
@@ -234,7 +311,7 @@ class StepPlanner {
       for (int e = 1; e <= kEvents; ++e) {
         if (((e % 2 == 1) ? B : A) != jm.hand) continue;
         ++count;
-        const double L = base[jm.hand] + Bpath[e];
+        const double L = base[jm.hand] + Bpath[e] + correction(jm.hand, count - 1);
         if (L >= jm.D - p_->forward_reach) {
           fits = L - jm.D <= p_->back_reach;
           break;
@@ -250,6 +327,28 @@ class StepPlanner {
   }
 
   double stride() const { return 0.5 * (stride_[0] + stride_[1]); }
+  // The forecast's shift of hand hi's n-th next landing (the last one seen for those past it).
+  double correction(int hi, int n) const {
+    const auto& c = forecast_.correction[hi];
+    if (c.empty()) return 0.0;
+    return c[std::min(static_cast<std::size_t>(n), c.size() - 1)];
+  }
+  // Landings of each hand the branch crawls on for: two take ~2 s of the copy per plan.
+  static constexpr std::size_t kForecastLandings = 2;
+  struct Forecast {
+    bool wanted = false;  // a plan was made at this step (Simulation runs the branch)
+    bool replan = false;  // the branch's landings came back: plan again at the next step
+    bool forced = false;  // this is the branch: follow `schedule`
+    std::size_t next = 1;
+    std::vector<double> schedule;                 // the plan's factor per half cycle
+    std::array<std::vector<double>, 2> modelled;  // the plan's landings of each hand, along fwd
+    std::array<std::vector<double>, 2> correction;  // forecast minus modelled, per landing
+    Eigen::Vector2d fwd{1.0, 0.0};  // the heading the plan was made along
+    ForecastLandings landings;                    // in the branch: the landings seen
+    ForecastLandings given;                       // the last forecast given back
+  };
+  Forecast forecast_;
+  double next_plan_t_ = -1;  // s: the next plan between touchdowns (-1 before the first one)
 
   const PlannerParams* p_;
   double scale_ = 1.0;

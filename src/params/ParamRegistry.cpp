@@ -87,6 +87,8 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("planner", "back_reach", "m", 0, 0.2, "how far behind a natural landing the reach is left to take a mark", CRAWLSIM_REF(planner.back_reach)),
       number("planner", "aim_behind", "m", -0.1, 0.1, "how far beyond the mark the planned landing is aimed", CRAWLSIM_REF(planner.aim_behind)),
       number("planner", "max_rate", "1/s", 0.01, 10, "fastest change of the factor on cpg.mu", CRAWLSIM_REF(planner.max_rate)),
+      flag("planner", "forecast", "on: each plan is corrected by the landings a copy of the run, crawled on with its factors, shows", CRAWLSIM_FLAG(planner.forecast)),
+      number("planner", "replan_period", "s", 0, 5, "with the forecast, time between plans made between touchdowns (0: at touchdowns only)", CRAWLSIM_REF(planner.replan_period)),
   };
   return specs;
 }

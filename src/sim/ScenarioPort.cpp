@@ -82,6 +82,8 @@ const DecisionRules& ScenarioPort::getRules() const { return running().controlle
 
 DecisionRules& ScenarioPort::updRules() { return running().controller().decision().updRules(); }
 
+void ScenarioPort::declareRulesPure() { running().controller().decision().declareRulesPure(); }
+
 double ScenarioPort::calcSwingProgress(const DecisionLayer::Context& ctx, Hand h) const {
   return running().controller().decision().calcSwingProgress(ctx, h);
 }

@@ -73,6 +73,8 @@ class ScenarioPort {
   // --- Decision rules (while running only). ---
   const DecisionRules& getRules() const;
   DecisionRules& updRules();
+  // The rules as replaced act on the run alone (DecisionLayer::declareRulesPure).
+  void declareRulesPure();
   // What a rule may compute with: the arm's swing progress 0..1 (negative in stance).
   double calcSwingProgress(const DecisionLayer::Context& ctx, Hand h) const;
 

@@ -6,6 +6,8 @@
 
 namespace crawlsim {
 namespace {
+// s of the copy a forecast may crawl: both hands land twice in ~2 s (a cycle is ~1 s).
+constexpr double kForecastHorizon = 2.5;
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
@@ -37,6 +39,34 @@ void Simulation::initialize() {
 }
 
 void Simulation::step() {
+  advance();
+  StepPlanner& planner = controller_.updPlanner();
+  if (!planner.wantsForecast()) return;
+  if (!controller_.decision().areRulesPure()) {
+    planner.dropForecast();  // a replaced rule may act outside the run: no branch
+    return;
+  }
+  forecastLandings();
+}
+
+void Simulation::forecastLandings() {
+  const SimulationSnapshot snap = saveState();
+  const Timing timing = timing_;
+  controller_.updPlanner().beginForecast();
+  const long steps = std::lround(kForecastHorizon / physics_.getOptions().step);
+  StepPlanner::ForecastLandings seen;
+  try {
+    for (long k = 0; k < steps && !controller_.planner().isForecastDone(); ++k) advance();
+    seen = controller_.planner().getForecastLandings();
+  } catch (const SimulationDiverged&) {
+    seen = controller_.planner().getForecastLandings();  // what it saw before the copy failed
+  }
+  restoreState(snap);
+  timing_ = timing;  // the benchmark times the run's own steps
+  controller_.updPlanner().setForecast(seen);
+}
+
+void Simulation::advance() {
   const double h = physics_.getOptions().step;
   const auto t0 = Clock::now();
   try {

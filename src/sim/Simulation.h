@@ -62,6 +62,10 @@ class Simulation {
 
  private:
   void checkSanity() const;
+  void advance();  // one physics and controller step, no forecast
+  // The step planner's forecast: the run branched here, crawled on with the plan's factors
+  // until both hands have landed twice (at most kForecastHorizon), and put back.
+  void forecastLandings();
 
   const RobotModel& model_;
   ControllerParams* params_;
