@@ -21,6 +21,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -233,10 +234,12 @@ inline std::vector<std::map<std::string, std::string>> readCsv(const std::string
 }
 
 // Runs `crawlsim sweep scenarios/sweeps/<file> --jobs 2 --quiet` into a fresh temporary folder
-// and returns its results.csv; none (and a test failure) when the command fails.
+// and returns its results.csv; none (and a test failure) when the command fails. The folder
+// is this process's own: two checkouts' suites run at once on one machine shared it, and one
+// read the other's half-written results.csv (21 of 154 rows).
 inline std::vector<std::map<std::string, std::string>> runSweep(const std::string& file) {
-  const std::filesystem::path out =
-      std::filesystem::temp_directory_path() / ("crawlsim_" + file.substr(0, file.find('.')));
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("crawlsim_" + file.substr(0, file.find('.')) + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
   const auto r = test::runCrawlsim("sweep " + std::string(CRAWLSIM_SOURCE_DIR) + "/scenarios/sweeps/" + file +
                                    " --jobs 2 --quiet --out " + out.string());
@@ -244,7 +247,9 @@ inline std::vector<std::map<std::string, std::string>> runSweep(const std::strin
     ADD_FAILURE() << file << ": exit " << r.code << "\n" << r.output;
     return {};
   }
-  return readCsv(test::slurp(out / "results.csv"));
+  auto rows = readCsv(test::slurp(out / "results.csv"));
+  std::filesystem::remove_all(out);  // kept only when the command failed
+  return rows;
 }
 
 }  // namespace crawlsim::envelope

@@ -12,14 +12,19 @@ namespace crawlsim {
 namespace {
 using namespace course;
 
-TEST(StepPlannerForecast, TheRunPutInTheForecastsScheduleLandsWhereTheBranchSaid) {
+// Seeded course `seed` (course::layCourse on the plain crawl's tracks) added to sim's marks.
+void addSeededCourse(Simulation& sim, unsigned seed) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
+  for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+}
+
+TEST(StepPlannerForecast, TheRunPutInTheForecastsScheduleLandsWhereTheBranchSaid) {
   ControllerParams params = courseParams();
   params.planner.replan_period = 0;  // forecasts at touchdowns only
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
-  for (const auto& m : layCourse(3, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+  addSeededCourse(sim, 3);
   int checked = 0;
   for (long k = 0, n = std::lround(12.0 / sim.getStepSize()); k < n && checked < 3; ++k) {
     const auto before = sim.controller().planner().getLastForecast().points;
@@ -48,12 +53,10 @@ TEST(StepPlannerForecast, TheRunPutInTheForecastsScheduleLandsWhereTheBranchSaid
 }
 
 TEST(StepPlannerForecast, NothingOfABranchReachesTheRunsRecord) {
-  double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX);
   ControllerParams params = courseParams();
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
-  for (const auto& m : layCourse(2, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+  addSeededCourse(sim, 2);
   int forecasts = 0, events = 0;
   for (long k = 0, n = std::lround(15.0 / sim.getStepSize()); k < n; ++k) {
     const auto before = sim.controller().planner().getLastForecast().points;

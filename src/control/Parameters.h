@@ -169,8 +169,8 @@ struct PlannerParams {
   // plan's factors, shows (StepPlanner's forecast, Simulation::step), and plans are also made
   // between touchdowns, every replan_period. Off: the plan's own model alone, at touchdowns.
   // Seeded courses (tests/diag, seeds 1-100, marks within 3 cm): off 552 of 800; at
-  // touchdowns only 604; and once 0.17 s after each 639; every 0.25 s 633, 0.17 s 647, 0.1 s
-  // 639 and a fall. Two landings of each hand forecast: three gave 601, a second forecast
+  // touchdowns only 604; also once 0.25 / 0.17 s after each 633 / 639; every 0.17 s 647,
+  // every 0.1 s 639 and a fall. Two landings of each hand forecast: three gave 601, a second forecast
   // after the corrected plan 590 (at touchdowns only). It costs a copy crawling ~2 s per plan.
   bool forecast = true;
   double replan_period = 0.17;  // s

@@ -122,14 +122,13 @@ class StepPlanner {
       if (forecast_.forced) forecast_.landings.points[hi].push_back(p);
     }
     // Re-planned at each step's touchdown (a step-to-step decision, like footstep planners):
-    // predictions made mid-stance a whole stride ahead scattered by +-5 cm and a plan
-    // re-solved every control step flipped between landings.
+    // without the forecast, predictions made mid-stance a whole stride ahead scattered by
+    // +-5 cm and a plan re-solved every control step flipped between landings.
     if (forecast_.forced) {
       // The branch: the plan's factor for each half cycle in turn, the last one held.
       if (onsetNow && forecast_.next < forecast_.schedule.size()) want_ = forecast_.schedule[forecast_.next++];
     } else if (p_->enabled) {
-      // With the forecast the plan is also made again between touchdowns, every
-      // replan_period (without it, plans made mid-stance a stride ahead scattered by +-5 cm).
+      // With the forecast the plan is also made between touchdowns, every replan_period.
       const bool due = p_->forecast && p_->replan_period > 0 && next_plan_t_ >= 0 && ctx.t >= next_plan_t_;
       if (onsetNow || due) {
         next_plan_t_ = ctx.t + p_->replan_period;
@@ -276,31 +275,23 @@ class StepPlanner {
     // reported is the nearest mark, its hand, and the landings of that hand up to the one
     // that takes it.
     std::array<double, kEvents + 1> Bpath{};
-    int firstLevel = level0;
-    for (int e = kEvents, k = best; e >= 0; --e) {
+    std::array<int, kEvents + 1> levelPath{};
+    levelPath[0] = level0;
+    for (int e = kEvents, k = best; e >= 1; --e) {
       const Node& nd = layers_[e][static_cast<std::size_t>(k)];
-      Bpath[e] = nd.B;
-      if (e == 1) firstLevel = nd.level;
+      Bpath[e] = nd.B, levelPath[e] = nd.level;
       k = nd.prev;
     }
-    const double want = level[firstLevel];
+    const double want = level[levelPath[1]];
     // The chosen path's factors and modelled landings (without the forecast's corrections),
     // for the forecast's branch and what it shows.
     forecast_.fwd = fwd;
-    forecast_.schedule.assign(kEvents, want);
+    forecast_.schedule.resize(kEvents);
     for (auto& m : forecast_.modelled) m.clear();
-    {
-      std::array<int, kEvents + 1> lv{};
-      for (int e = kEvents, k = best; e >= 1; --e) {
-        const Node& nd = layers_[e][static_cast<std::size_t>(k)];
-        lv[e] = nd.level;
-        k = nd.prev;
-      }
-      for (int e = 1; e <= kEvents; ++e) {
-        forecast_.schedule[static_cast<std::size_t>(e - 1)] = level[lv[e]];
-        const int hi = (e % 2 == 1) ? B : A;
-        forecast_.modelled[hi].push_back(base[hi] + Bpath[e]);
-      }
+    for (int e = 1; e <= kEvents; ++e) {
+      forecast_.schedule[static_cast<std::size_t>(e - 1)] = level[levelPath[e]];
+      const int hi = (e % 2 == 1) ? B : A;
+      forecast_.modelled[hi].push_back(base[hi] + Bpath[e]);
     }
     // Each mark's landing along the chosen path, for the decision layer: it does not reach
     // for a mark a landing early when a later one is planned to take it (Mark::planned_landing).

@@ -307,7 +307,6 @@ TEST(Diag, ReachBudget) {
     struct Rec { bool valid = false; ArmAngles ik; Eigen::Vector3d P; Eigen::Matrix3d R; double onset = 0, onset_t = 0; int mark = -1; Eigen::Vector2d land; };
     std::array<Rec, 2> rec{};
     std::array<DecisionLayer::TaskPhase, 2> was{};
-    std::array<std::map<int, std::vector<double>>, 2> first;
     std::array<std::map<int, std::vector<std::array<double, 5>>>, 2> hist;
     auto m_lead = [&](int hi) {
       const auto& task = sim.controller().decision().getTask(static_cast<Hand>(hi));
@@ -322,6 +321,34 @@ TEST(Diag, ReachBudget) {
       auto& d = c.decision();
       DecisionLayer::Context ctx{s.time, &s, &c.getCpgState(), &c.getCpg(), {}};
       ctx.step = sim.getStepSize();
+      // The error of hand hi's touchdown against `ref` (the mark, or for a natural step its
+      // calibrated landing), split along the chain from the aim to the contact, in the
+      // heading frame (forward, outward). The goal now is the recorded IK angles moved by
+      // what the rhythm adds now beyond its value at the predicted onset.
+      auto split = [&](int hi, const Eigen::Vector2d& ref) {
+        const Hand h = static_cast<Hand>(hi);
+        const Limb limb = armOf(h);
+        const Eigen::Vector2d fwd = calcTorsoForward(s);
+        const double side = hi == 0 ? 1 : -1;
+        auto frame = [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(fwd.dot(v), side * (fwd.x() * v.y() - fwd.y() * v.x())); };
+        const ArmGeometry& a = d.arm(h);
+        auto world = [&](const ArmAngles& q) {
+          return Eigen::Vector2d((s.torso_position + s.torso_rotation * calcArmForwardKinematics(a, q)).head<2>());
+        };
+        const int jf = jointIndex(limb, LimbJoint::Flex), ja = jointIndex(limb, LimbJoint::Abd), je = jointIndex(limb, LimbJoint::Distal);
+        const ArmAngles qa{s.q[jf], s.q[ja], s.q[je]};
+        const ArmAngles qc{c.calcRhythmicTarget(jf) + c.getDiscrete(jf), c.calcRhythmicTarget(ja) + c.getDiscrete(ja),
+                           c.calcRhythmicTarget(je) + c.getDiscrete(je)};
+        const ArmAngles ik = rec[hi].ik;
+        const ArmAngles qgoal{ik.flex + (c.calcRhythmicTarget(jf) - rec[hi].onset),
+                              ik.abd + (c.calcRhythmicTarget(ja) - model().joint(limb, LimbJoint::Abd).posture),
+                              ik.elbow + (c.calcRhythmicTarget(je) - model().joint(limb, LimbJoint::Distal).posture)};
+        const Eigen::Vector2d Hpred = (rec[hi].P + rec[hi].R * calcArmForwardKinematics(a, ik)).head<2>();
+        const Eigen::Vector2d Hik = world(ik), Hgoal = world(qgoal), Hcmd = world(qc), Hact = world(qa);
+        const Eigen::Vector2d cp = s.contact[hi].point.head<2>();
+        return std::array<Eigen::Vector2d, K>{frame(Hpred - ref), frame(Hik - Hpred), frame(Hgoal - Hik), frame(Hcmd - Hgoal),
+                                              frame(Hact - Hcmd), frame(cp - Hact), frame(cp - ref)};
+      };
       for (int hi = 0; hi < 2; ++hi) {
         const Hand h = static_cast<Hand>(hi);
         const auto& task = d.getTask(h);
@@ -329,35 +356,14 @@ TEST(Diag, ReachBudget) {
         if (task.phase == DecisionLayer::TaskPhase::Contact && was[hi] == DecisionLayer::TaskPhase::Swing && rec[hi].valid &&
             rec[hi].mark == task.mark) {
           const Mark& m = d.marks()[task.mark];
-          const Eigen::Vector2d fwd = calcTorsoForward(s);
-          const double side = hi == 0 ? 1 : -1;
-          auto frame = [&](const Eigen::Vector2d& v) {
-            return Eigen::Vector2d(fwd.dot(v), side * (fwd.x() * v.y() - fwd.y() * v.x()));
-          };
-          const ArmGeometry& a = d.arm(h);
-          auto world = [&](const ArmAngles& q) {
-            return Eigen::Vector2d((s.torso_position + s.torso_rotation * calcArmForwardKinematics(a, q)).head<2>());
-          };
-          const int jf = jointIndex(limb, LimbJoint::Flex), ja = jointIndex(limb, LimbJoint::Abd), je = jointIndex(limb, LimbJoint::Distal);
-          const ArmAngles qa{s.q[jf], s.q[ja], s.q[je]};
-          const ArmAngles qc{c.calcRhythmicTarget(jf) + c.getDiscrete(jf), c.calcRhythmicTarget(ja) + c.getDiscrete(ja),
-                             c.calcRhythmicTarget(je) + c.getDiscrete(je)};
-          const double flexRhythmNow = c.calcRhythmicTarget(jf);
-          // ik angles shifted by the rhythm's difference now vs at onset (flex, abd, elbow lift)
-          const ArmAngles ik = rec[hi].ik;
-          const ArmAngles qgoalNow{ik.flex + (flexRhythmNow - rec[hi].onset), ik.abd + (c.calcRhythmicTarget(ja) - model().joint(limb, LimbJoint::Abd).posture),
-                                   ik.elbow + (c.calcRhythmicTarget(je) - model().joint(limb, LimbJoint::Distal).posture)};
-          const Eigen::Vector2d Hpred = (rec[hi].P + rec[hi].R * calcArmForwardKinematics(a, ik)).head<2>();
-          const Eigen::Vector2d Hik = world(ik), Hgoal = world(qgoalNow), Hcmd = world(qc), Hact = world(qa);
           const Eigen::Vector2d mk(m.x, m.y), cp = s.contact[hi].point.head<2>();
-          std::array<Eigen::Vector2d, K> row{frame(Hpred - mk), frame(Hik - Hpred), frame(Hgoal - Hik), frame(Hcmd - Hgoal),
-                                             frame(Hact - Hcmd), frame(cp - Hact), frame(cp - mk)};
+          const auto row = split(hi, mk);
           rows.push_back(row);
-          extra.push_back({s.time - rec[hi].onset_t, frame(mk - rec[hi].land).x(), (cp - mk).norm() <= 0.03 ? 1.0 : 0.0, double(hi), m.reach_start_s ? s.time - *m.reach_start_s : -1.0});
+          extra.push_back({s.time - rec[hi].onset_t, calcTorsoForward(s).dot(mk - rec[hi].land), (cp - mk).norm() <= 0.03 ? 1.0 : 0.0, double(hi), m.reach_start_s ? s.time - *m.reach_start_s : -1.0});
         }
         if (task.phase == DecisionLayer::TaskPhase::Idle) {
           const double prog = d.calcSwingProgress(ctx, h);
-          if (prog < 0) first[hi].clear(), hist[hi].clear();
+          if (prog < 0) hist[hi].clear();
           if (prog >= params.decision.reach_window_start && prog <= params.decision.reach_window_end) {
             const Eigen::Vector2d land = d.calcCalibratedLanding(ctx, h);
             for (int mi = 0; mi < static_cast<int>(d.marks().size()); ++mi) {
@@ -369,9 +375,6 @@ TEST(Diag, ReachBudget) {
               const bool wait = d.isPlannedForLaterLanding(ctx, m, h);
               const Eigen::Vector2d fwd = calcTorsoForward(s);
               const double ahead = fwd.dot(Eigen::Vector2d(m.x, m.y) - land);
-              auto& f = first[hi][mi];
-              if (f.empty()) f = {prog, dist, double(ik), double(wait), ahead};
-              // the last time each condition changed
               hist[hi][mi].push_back({prog, dist, double(ik), double(wait), ahead});
             }
           }
@@ -400,26 +403,7 @@ TEST(Diag, ReachBudget) {
           const double prog = d.calcSwingProgress(ctx, h);
           if (prog < 0) {
             if (rec[hi].valid && rec[hi].mark == -2 && s.contact[hi].touching) {
-              const Eigen::Vector2d fwd = calcTorsoForward(s);
-              const double side = hi == 0 ? 1 : -1;
-              auto frame = [&](const Eigen::Vector2d& v) {
-                return Eigen::Vector2d(fwd.dot(v), side * (fwd.x() * v.y() - fwd.y() * v.x()));
-              };
-              const ArmGeometry& a = d.arm(h);
-              auto world = [&](const ArmAngles& q) {
-                return Eigen::Vector2d((s.torso_position + s.torso_rotation * calcArmForwardKinematics(a, q)).head<2>());
-              };
-              const int jf = jointIndex(limb, LimbJoint::Flex), ja = jointIndex(limb, LimbJoint::Abd), je = jointIndex(limb, LimbJoint::Distal);
-              const ArmAngles qa{s.q[jf], s.q[ja], s.q[je]};
-              const ArmAngles qc{c.calcRhythmicTarget(jf) + c.getDiscrete(jf), c.calcRhythmicTarget(ja) + c.getDiscrete(ja),
-                                 c.calcRhythmicTarget(je) + c.getDiscrete(je)};
-              const ArmAngles ik = rec[hi].ik;
-              const ArmAngles qn{c.calcRhythmicTarget(jf), c.calcRhythmicTarget(ja), c.calcRhythmicTarget(je)};
-              const Eigen::Vector2d Hpred = (rec[hi].P + rec[hi].R * calcArmForwardKinematics(a, ik)).head<2>();
-              const Eigen::Vector2d Hik = world(ik), Hgoal = world(qn), Hcmd = world(qc), Hact = world(qa);
-              const Eigen::Vector2d cp = s.contact[hi].point.head<2>();
-              std::array<Eigen::Vector2d, K> row{frame(Hpred - rec[hi].land), frame(Hik - Hpred), frame(Hgoal - Hik), frame(Hcmd - Hgoal),
-                                                 frame(Hact - Hcmd), frame(cp - Hact), frame(cp - rec[hi].land)};
+              const auto row = split(hi, rec[hi].land);
               rows.push_back(row);
               extra.push_back({s.time - rec[hi].onset_t, 0.0, 1.0, double(hi), -1.0});
               rec[hi].valid = false;
@@ -430,7 +414,8 @@ TEST(Diag, ReachBudget) {
           }
           if (prog > 0.6) {
             rec[hi].valid = true, rec[hi].mark = -2, rec[hi].P = d.predictTorsoPosition(ctx, h), rec[hi].R = s.torso_rotation;
-            rec[hi].ik = ArmAngles{d.predictRhythmicFlexAtStanceOnset(ctx, h), model().joint(limb, LimbJoint::Abd).posture,
+            rec[hi].onset = d.predictRhythmicFlexAtStanceOnset(ctx, h);
+            rec[hi].ik = ArmAngles{rec[hi].onset, model().joint(limb, LimbJoint::Abd).posture,
                                    model().joint(limb, LimbJoint::Distal).posture};
             rec[hi].onset_t = s.time + d.stanceOnset(ctx, h).time;
             rec[hi].land = d.calcCalibratedLanding(ctx, h);
