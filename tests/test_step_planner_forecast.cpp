@@ -22,6 +22,7 @@ void addSeededCourse(Simulation& sim, unsigned seed) {
 TEST(StepPlannerForecast, TheRunPutInTheForecastsScheduleLandsWhereTheBranchSaid) {
   ControllerParams params = courseParams();
   params.planner.replan_period = 0;  // forecasts at touchdowns only
+  params.planner.aim_gain = 0;       // the aim correction changes the run after each forecast (next test)
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   addSeededCourse(sim, 3);
@@ -50,6 +51,41 @@ TEST(StepPlannerForecast, TheRunPutInTheForecastsScheduleLandsWhereTheBranchSaid
     for (long j = 0; j < std::lround(1.0 / sim.getStepSize()); ++j) sim.step();
   }
   EXPECT_EQ(checked, 3);
+}
+
+// The aim correction (planner.aim_gain): the copy runs each reach, and its touchdown error
+// along the heading, fed back into the aim before the reach begins, is smaller in the run.
+// Against the same courses without it: the mean forward error of the reaches' first
+// touchdowns, and the share within 1 cm along the heading.
+TEST(StepPlannerForecast, ItsAimCorrectionPutsReachesNearerTheirMarksAlongTheHeading) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX);
+  auto measure = [&](double gain, double& meanErr, double& within) {
+    ControllerParams params = courseParams();
+    params.planner.aim_gain = gain;
+    double sum = 0;
+    int n = 0, near = 0;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, params);
+      EXPECT_FALSE(r.fell) << "seed " << seed << ", aim_gain " << gain;
+      for (const auto& q : r.reaches)
+        for (const auto& m : r.marks) {
+          if (m.id != q.mark || !m.touchdown_s) continue;
+          const Eigen::Vector2d fwd(std::cos(q.yaw), std::sin(q.yaw));
+          const double e = std::abs(fwd.dot(Eigen::Vector2d(m.touchdown_x - m.x, m.touchdown_y - m.y)));
+          sum += e, ++n, near += e <= 0.01;
+        }
+    }
+    ASSERT_GT(n, 20);
+    meanErr = sum / n, within = static_cast<double>(near) / n;
+    std::printf("[ measured ] aim_gain %.2f: %d reaches, mean forward touchdown error %.4f m, %.0f %% within 1 cm\n", gain, n,
+                meanErr, 100 * within);
+  };
+  double errOff = 0, nearOff = 0, errOn = 0, nearOn = 0;
+  measure(0.0, errOff, nearOff);
+  measure(ControllerParams{}.planner.aim_gain, errOn, nearOn);
+  EXPECT_LT(errOn, errOff);
+  EXPECT_GT(nearOn, nearOff);
 }
 
 TEST(StepPlannerForecast, NothingOfABranchReachesTheRunsRecord) {

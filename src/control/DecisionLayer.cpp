@@ -187,7 +187,7 @@ void DecisionLayer::emit(ReachEvent::Kind k, double t, const Mark& m, Hand h, do
   events_.push_back({k, t, m.id, h, err, std::move(detail)});
 }
 
-Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted) const {
+Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted, bool corrected) const {
   const auto& s = *ctx.sensors;
   if (!predicted) {  // hand on the ground now (holding through stance)
     const Eigen::Vector3d world(m.x, m.y, model_->contact.hand_radius - p_->decision.press_depth);
@@ -200,7 +200,8 @@ Eigen::Vector3d DecisionLayer::calcMarkInTorso(const Context& ctx, const Mark& m
   const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
   const Eigen::Vector2d bias = getLandingBias(ctx, h);
   const double z = p_->decision.aim_at_ground ? model_->contact.hand_radius - p_->decision.press_depth : land.z();
-  const Eigen::Vector3d world(m.x - bias.x(), m.y - bias.y(), z);
+  const double cx = corrected ? m.aim_dx : 0.0, cy = corrected ? m.aim_dy : 0.0;
+  const Eigen::Vector3d world(m.x + cx - bias.x(), m.y + cy - bias.y(), z);
   return s.torso_rotation.transpose() * (world - predictTorsoPosition(ctx, h));
 }
 
@@ -333,7 +334,9 @@ void DecisionLayer::startReach(const Context& ctx, Hand h, int mi, const std::st
 void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
   auto& task = tasks_[static_cast<int>(h)];
   const Mark& m = marks_[task.mark];
-  const ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h, !holding));
+  ArmIkResult ik = solveReachIk(h, calcMarkInTorso(ctx, m, h, !holding, true));
+  // A correction past the arm's reach: the mark itself, as without it.
+  if (!ik.reachable && (m.aim_dx != 0 || m.aim_dy != 0)) ik = solveReachIk(h, calcMarkInTorso(ctx, m, h, !holding));
   if (!ik.reachable) return;  // keep the last goal: the shoulder moves on, it may come back
   const Limb limb = armOf(h);
   // Flexion: the discrete part only adds what the rhythmic part lacks at stance onset
@@ -563,6 +566,7 @@ void DecisionLayer::update(const Context& given, double dt) {
           if (!m.touchdown_s) {
             m.touchdown_s = ctx.t;
             m.error_m = err;
+            m.touchdown_x = contact.point.x(), m.touchdown_y = contact.point.y();
           }
           emit(ReachEvent::Kind::Touchdown, ctx.t, m, h, err);
           task.phase = TaskPhase::Contact;

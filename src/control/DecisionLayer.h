@@ -117,7 +117,9 @@ class DecisionLayer {
   // Shared computations, public for rules and tests.
   // Torso-frame IK target of a mark (hand centre press_depth below the surface), seen
   // from the torso pose predicted at the hand's next stance onset (or the current pose).
-  Eigen::Vector3d calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted = true) const;
+  // corrected: the mark moved by its aim correction (Mark::aim_dx/dy), as the reach's goal
+  // aims; the judgements (is the mark within the arm's reach?) use the mark itself.
+  Eigen::Vector3d calcMarkInTorso(const Context& ctx, const Mark& m, Hand h, bool predicted = true, bool corrected = false) const;
   // Next stance onset of an arm's oscillator (cached for the current update).
   const Cpg::StanceOnset& stanceOnset(const Context& ctx, Hand h) const;
   // Torso position at that onset: now + smoothed ground velocity x time to onset.

@@ -24,6 +24,10 @@ struct Mark {
   bool reached = false;
   std::optional<Hand> used_hand;
   std::optional<double> reach_start_s, touchdown_s, error_m, reached_s;
+  double touchdown_x = 0, touchdown_y = 0;  // ground point of the first touchdown (with touchdown_s)
+  // m, ground frame: what the step planner's forecast adds to the reach's aim (its copy of
+  // the run touched down that far from the mark; StepPlanner::correctReachAims).
+  double aim_dx = 0, aim_dy = 0;
   int attempts = 0;
   int unsafe_skips = 0;         // swings in which the safety check refused the reach
   // Why it is not reached (summary.json `reason`): set by the decision layer when a reach

@@ -174,6 +174,16 @@ struct PlannerParams {
   // after the corrected plan 590 (at touchdowns only). It costs a copy crawling ~2 s per plan.
   bool forecast = true;
   double replan_period = 0.17;  // s
+  // Fraction of a reach's forward touchdown error in the forecast's copy added to its aim, at
+  // each forecast before the reach begins (StepPlanner::correctReachAims; 0: off). Seeded
+  // courses (tests/diag, marks within 3 cm, seeds 1-100 / 101-200 / 201-400): off 647 / 646
+  // / 1290 of 800 / 800 / 1600, 0.5 686 / 682 / 1351 (reaches that slid <= 1 cm on the
+  // ground 84.5 -> 87.1 % on seeds 1-200). Corrected across the heading as well (world x and
+  // y, each within 4 cm), 0.5 gave 663 / 666 / 1324, but 20 % of reaches slid more than 1 cm
+  // (14 % off): the copies' touchdowns lay inward, and a hand aimed 2 cm further outward
+  // slid in 39 % of stances. Across only: 643 of 800 (seeds 101-200). Along only, gain 1.0
+  // / 0.3 (unrestricted in time, both axes): 653 / 675 of 800 (seeds 1-100).
+  double aim_gain = 0.5;
 };
 
 struct ControllerParams {

@@ -75,6 +75,30 @@ class StepPlanner {
   const ForecastLandings& getForecastLandings() const { return forecast_.landings; }
   // The landings of the last forecast given back (for tests and logs).
   const ForecastLandings& getLastForecast() const { return forecast_.given; }
+  // A reach's first touchdown in the branch (the mark's index in the decision layer's marks).
+  struct ForecastTouchdown {
+    std::size_t mark = 0;
+    Eigen::Vector2d point = Eigen::Vector2d::Zero();
+  };
+  // The forecast's aim correction (planner.aim_gain): a reach's own error. The copy runs the
+  // reach too, so it shows where the hand will touch down; each mark whose reach touched
+  // down in the branch and has not begun in the run gets aim_gain of that error along the
+  // heading added to its aim (Mark::aim_dx/dy, at most kMaxAimCorrection), and the next
+  // forecast shows the corrected reach. Along the heading only: across it the copies'
+  // touchdowns lay inward, and a hand aimed further outward slid (Parameters.h).
+  void correctReachAims(std::vector<Mark>& marks, const std::vector<ForecastTouchdown>& seen) const {
+    if (p_->aim_gain <= 0) return;
+    const Eigen::Vector2d& fwd = forecast_.fwd;
+    for (const auto& td : seen) {
+      Mark& m = marks[td.mark];
+      if (m.reach_start_s) continue;
+      Eigen::Vector2d c(m.aim_dx, m.aim_dy);
+      c += p_->aim_gain * fwd.dot(Eigen::Vector2d(m.x, m.y) - td.point) * fwd;
+      if (c.norm() > kMaxAimCorrection) c *= kMaxAimCorrection / c.norm();
+      m.aim_dx = c.x(), m.aim_dy = c.y();
+    }
+  }
+
   // Back in the run: the landings the branch saw; the next step plans again with them.
   void setForecast(const ForecastLandings& f) {
     forecast_.wanted = false;  // the run was put back as it was when the plan asked
@@ -153,6 +177,8 @@ class StepPlanner {
 
  private:
   static constexpr double kBaseStride = 0.285;  // m at mu = 0.3 (measured on the crawl)
+  // m: the largest aim correction (a reach's forward range beyond its landing is 1-3 cm).
+  static constexpr double kMaxAimCorrection = 0.04;
   // m: a mark up to this far behind the torso may still be ahead of a hand.
   static constexpr double kBehindTorso = 0.3;
   // m: a mark farther than this to the side of the torso's axis is beside the path, no

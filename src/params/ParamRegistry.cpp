@@ -89,6 +89,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("planner", "max_rate", "1/s", 0.01, 10, "fastest change of the factor on cpg.mu", CRAWLSIM_REF(planner.max_rate)),
       flag("planner", "forecast", "on: each plan is corrected by the landings a copy of the run, crawled on with its factors, shows", CRAWLSIM_FLAG(planner.forecast)),
       number("planner", "replan_period", "s", 0, 5, "with the forecast, time between plans made between touchdowns (0: at touchdowns only)", CRAWLSIM_REF(planner.replan_period)),
+      number("planner", "aim_gain", "1", 0, 1, "fraction of a reach's forward touchdown error in the forecast added to its aim (0: off)", CRAWLSIM_REF(planner.aim_gain)),
   };
   return specs;
 }

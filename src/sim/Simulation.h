@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "control/Controller.h"
 #include "physics/CrawlerSystem.h"
@@ -75,6 +76,9 @@ class Simulation {
   GaitMetrics metrics_;
   Timing timing_;
   double start_height_ = 0;  // torso height at t = 0 (the divergence check)
+  // forecastLandings' scratch: which marks had touched down, the reaches that did in the branch.
+  std::vector<char> touched_;
+  std::vector<StepPlanner::ForecastTouchdown> touchdowns_;
 };
 
 }  // namespace crawlsim
