@@ -2,6 +2,10 @@
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
 // into the generator; a reach's slide from touchdown until its arm's swing begins):
+//   with the forecast's aim correction (planner.aim_gain 0.5; main 44ebd48), courseParams():
+//     68 of 80 reached; 55 of 69 reaches slid <= 1 cm on the ground, 0 of 69 kept the centre
+//     within 1 cm until lift-off; no fall, final headings within 15 deg (69 of 80, 60 of 74
+//     at d150714, the planner's forecast without it)
 //   with the joint step planner (main 12954c0), courseParams(): 48 of 80 reached; 50 of 68
 //     reaches slid <= 1 cm on the ground, 1 of 68 kept the centre within 1 cm until lift-off;
 //     no fall, final headings within 15 deg (the planner was judged on 200 courses as well:
