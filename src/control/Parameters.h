@@ -181,8 +181,8 @@ struct PlannerParams {
   // ground 84.5 -> 87.1 % on seeds 1-200). Corrected across the heading as well (world x and
   // y, each within 4 cm), 0.5 gave 663 / 666 / 1324, but 20 % of reaches slid more than 1 cm
   // (14 % off): the copies' touchdowns lay inward, and a hand aimed 2 cm further outward
-  // slid in 39 % of stances. Across only: 643 of 800 (seeds 101-200). Along only, gain 1.0
-  // / 0.3 (unrestricted in time, both axes): 653 / 675 of 800 (seeds 1-100).
+  // slid in 39 % of stances. Across only: 643 of 800 (seeds 101-200). Both axes and also
+  // after the reach began, gain 1.0 / 0.3: 653 / 675 of 800 (seeds 1-100).
   double aim_gain = 0.5;
 };
 

@@ -55,19 +55,18 @@ void Simulation::forecastLandings() {
   controller_.updPlanner().beginForecast();
   const long steps = std::lround(kForecastHorizon / physics_.getOptions().step);
   StepPlanner::ForecastLandings seen;
-  // The marks touched down before the branch: any other one touched down in it.
-  const auto& marks = controller_.decision().marks();
-  touched_.resize(marks.size());
-  for (std::size_t i = 0; i < marks.size(); ++i) touched_[i] = marks[i].touchdown_s.has_value();
+  const double branchedAt = sensors_.time;
   try {
     for (long k = 0; k < steps && !controller_.planner().isForecastDone(); ++k) advance();
     seen = controller_.planner().getForecastLandings();
   } catch (const SimulationDiverged&) {
     seen = controller_.planner().getForecastLandings();  // what it saw before the copy failed
   }
+  // The reaches that touched down in the branch (a mark's first touchdown is stamped then).
   touchdowns_.clear();
-  for (std::size_t i = 0; i < std::min(touched_.size(), marks.size()); ++i)
-    if (!touched_[i] && marks[i].touchdown_s) touchdowns_.push_back({i, {marks[i].touchdown_x, marks[i].touchdown_y}});
+  const auto& marks = controller_.decision().marks();
+  for (std::size_t i = 0; i < marks.size(); ++i)
+    if (marks[i].touchdown_s && *marks[i].touchdown_s > branchedAt) touchdowns_.push_back({i, {marks[i].touchdown_x, marks[i].touchdown_y}});
   restoreState(snap);
   controller_.planner().correctReachAims(controller_.decision().marks(), touchdowns_);
   timing_ = timing;  // the benchmark times the run's own steps

@@ -76,9 +76,7 @@ class Simulation {
   GaitMetrics metrics_;
   Timing timing_;
   double start_height_ = 0;  // torso height at t = 0 (the divergence check)
-  // forecastLandings' scratch: which marks had touched down, the reaches that did in the branch.
-  std::vector<char> touched_;
-  std::vector<StepPlanner::ForecastTouchdown> touchdowns_;
+  std::vector<StepPlanner::ForecastTouchdown> touchdowns_;  // forecastLandings' scratch
 };
 
 }  // namespace crawlsim
