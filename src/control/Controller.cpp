@@ -12,6 +12,7 @@ Controller::Controller(const RobotModel& model, ControllerParams* params)
       decision_(model, params),
       heading_(&params->heading),
       guide_(&params->heading),
+      crab_(&params->heading),
       planner_(&params->planner),
       grip_(model) {
   reset(Cpg::trotStart(params->cpg));
@@ -27,6 +28,7 @@ Controller::Controller(const Controller& o)
       decision_(o.decision_),
       heading_(o.heading_),
       guide_(o.guide_),
+      crab_(o.crab_),
       planner_(o.planner_),
       grip_(o.grip_),
       contact_edges_(o.contact_edges_),
@@ -45,6 +47,7 @@ Controller& Controller::operator=(const Controller& o) {
   decision_ = o.decision_;
   heading_ = o.heading_;
   guide_ = o.guide_;
+  crab_ = o.crab_;
   planner_ = o.planner_;
   grip_ = o.grip_;
   contact_edges_ = o.contact_edges_;
@@ -61,6 +64,7 @@ void Controller::reset(const CpgState& start) {
   decision_.reset();
   heading_.reset();
   guide_.reset();
+  crab_.reset();
   reached_out_ = false;
   planner_.reset();
   grip_.reset();
@@ -88,10 +92,10 @@ double Controller::calcRhythmicTarget(int n) const {
     // Hip abduction and knee held (paper section IV), but for the heading hold's sideways
     // stride of the legs: abducting the right hip and adducting the left through stance
     // swings the rear to the right and turns the robot left.
-    const double steer = heading_.getSteer();
-    if (j != LimbJoint::Abd || steer == 0.0) return posture;
+    const double steer = heading_.getSteer(), crab = crab_.getCrab();
+    if (j != LimbJoint::Abd || (steer == 0.0 && crab == 0.0)) return posture;
     const double side = params_->heading.hip_sway * steer;
-    return posture + (isLeft(limb) ? side : -side) * osc.x;
+    return posture + (isLeft(limb) ? side : -side) * osc.x + calcCrabSway(limb, crab, params_->heading.crab_legs, osc.x);
   }
   // Arms flex elbow and abduction at the start of swing, back to posture by its end:
   // on in swing (sigmoid of -y), fading as x travels from +mu to -mu.
@@ -102,6 +106,8 @@ double Controller::calcRhythmicTarget(int n) const {
   const double f = std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0);
   const double fade = 1.0 - std::pow(1.0 - f, g.lift_shape);
   const double lift = on * fade;
+  const double crab = crab_.getCrab();
+  if (j == LimbJoint::Abd && crab != 0.0) return posture + calcCrabSway(limb, crab, 0, osc.x) + lift * g.abd_lift;
   return posture + lift * (j == LimbJoint::Distal ? g.elbow_lift : g.abd_lift);
 }
 
@@ -155,7 +161,10 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   std::array<bool, 2> reaching{};
   for (int hi = 0; hi < 2; ++hi)
     reaching[hi] = decision_.getTask(static_cast<Hand>(hi)).phase != DecisionLayer::TaskPhase::Idle;
-  heading_.update(yaw, h, params_->heading.hold || reached_out_, guide_.update(sensors, decision_, reaching, *ctx.edges));
+  heading_.update(yaw, h, params_->heading.hold || reached_out_,
+                  guide_.update(sensors, decision_, reaching, *ctx.edges, crab_.getCrab() != 0.0));
+  crab_.update(guide_.getAcross(), h, reached_out_);
+  ctx.crab = crab_.getCrab();
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {
       ctx.discrete_u[hi][j] = discrete_[hi][j].getState().u;

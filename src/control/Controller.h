@@ -4,6 +4,7 @@
 #include <array>
 
 #include "control/CourseGuide.h"
+#include "control/CrabStep.h"
 #include "control/Cpg.h"
 #include "control/DecisionLayer.h"
 #include "control/DiscretePrimitive.h"
@@ -43,6 +44,7 @@ class Controller {
   }
   const HeadingControl& heading() const { return heading_; }
   const CourseGuide& guide() const { return guide_; }
+  const CrabControl& crab() const { return crab_; }
   const StepPlanner& planner() const { return planner_; }
   StepPlanner& updPlanner() { return planner_; }
   DecisionLayer& decision() { return decision_; }
@@ -64,6 +66,7 @@ class Controller {
   DecisionLayer decision_;
   HeadingControl heading_;
   CourseGuide guide_;
+  CrabControl crab_;
   StepPlanner planner_;
   StanceGrip grip_;
   HandContactDetector contact_edges_;

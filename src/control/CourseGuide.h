@@ -27,31 +27,35 @@ class CourseGuide {
   void reset() {
     lateral_ = {kNoOffset, kNoOffset};
     end_yaw_.reset();
+    across_.reset();
   }
 
   // World yaw (rad) toward the look-ahead point of the marks still to take; once none lies
   // ahead, the direction the last marks in view ran in; none before a course was seen (or
   // with heading.follow_marks off). reaching[h]: hand h's arm carries a reach (its landing
   // is not the natural one and is not averaged into its offset). edges: this step's
-  // contact starts (every one, scuffs too, sets the offset).
+  // contact starts (every one, scuffs too, sets the offset). crabbing: the crab step shifts
+  // the landings (CrabStep.h), which are then not the natural ones either.
   std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching,
-                               const HandContactEdges& edges) {
+                               const HandContactEdges& edges, bool crabbing = false) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
     const Eigen::Vector2d fwd = calcTorsoForward(s);
     const Eigen::Vector2d left(-fwd.y(), fwd.x());
     for (int hi = 0; hi < 2; ++hi) {
-      if (edges.began[hi] && !reaching[hi]) {
+      if (edges.began[hi] && !reaching[hi] && !crabbing) {
         const double off = left.dot(s.contact[hi].point.head<2>() - torso);
         // An exponential mean over the landings (the first one sets it).
         lateral_[hi] = lateral_[hi] == kNoOffset ? off : lateral_[hi] + kOffsetWeight * (off - lateral_[hi]);
       }
     }
+    across_.reset();
     if (!p_->follow_marks) return std::nullopt;
     // The torso-line point of each mark, the nearest first; the course is the polyline
     // through them. Marks already taken or passed stay on it while less than kBehind behind
     // the torso, so the line does not jump when the mark being reached drops out.
     points_.clear();
     bool pending = false;
+    double next_ahead = INFINITY;
     // The marks near the torso only (the index's disc): beyond 3 look-ahead distances a mark
     // cannot be the one aimed at unless the course has a gap that long, where the last
     // leg carried on stands in for it.
@@ -72,6 +76,8 @@ class CourseGuide {
       const int hi = static_cast<int>(h);
       const double off = lateral_[hi] != kNoOffset ? lateral_[hi] : (hi == 0 ? 1.0 : -1.0) * kDefaultOffset;
       points_.push_back({ahead, at - off * left});
+      // The next mark a hand comes to, and not yet touched: the crab step's target.
+      if (open && !m.touchdown_s && ahead > 0 && ahead < next_ahead) next_ahead = ahead, across_ = left.dot(at - torso) - off - (hi == 0 ? 1.0 : -1.0) * p_->crab_outward;
     }
     // Past the course's end the heading holds the direction its last marks in view ran in (a
     // bent course ends turned; heading.target, relative to the start, would turn it back).
@@ -110,6 +116,9 @@ class CourseGuide {
     return std::atan2(to.y(), to.x());
   }
 
+  // m the torso lies to the right of the line that puts the next untouched mark ahead on its
+  // hand's natural track (> 0: it must move left); none without such a mark.
+  std::optional<double> getAcross() const { return across_; }
   // The point aimed at by the last update that returned a yaw.
   const Eigen::Vector2d& getAim() const { return aim_; }
   // The hand's mean lateral offset from the torso's axis at touchdown (m, > 0 left).
@@ -125,6 +134,7 @@ class CourseGuide {
   const HeadingParams* p_;
   std::array<double, 2> lateral_{{kNoOffset, kNoOffset}};
   Eigen::Vector2d aim_ = Eigen::Vector2d::Zero();
+  std::optional<double> across_;
   std::optional<double> end_yaw_;  // direction of the course's end, once one was seen
   std::vector<int> near_;  // marks near the torso, scratch
   std::vector<std::pair<double, Eigen::Vector2d>> points_;  // (distance ahead, torso-line point), scratch

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "control/CrabStep.h"
+
 namespace crawlsim {
 namespace {
 constexpr double kPredictStep = 0.002;   // s, CPG copy's step when the context has none
@@ -311,9 +313,10 @@ Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h)
   const Limb limb = armOf(h);
   const auto& s = *ctx.sensors;
   const auto& onset = stanceOnset(ctx, h);
-  ArmAngles q{model_->joint(limb, LimbJoint::Flex).posture -
-                  p_->gait.arm_scale * (onset.found ? onset.x : -ctx.cpg->params().mu),
-              model_->joint(limb, LimbJoint::Abd).posture, model_->joint(limb, LimbJoint::Distal).posture};
+  const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
+  ArmAngles q{model_->joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x,
+              model_->joint(limb, LimbJoint::Abd).posture + calcCrabSway(limb, ctx.crab, 0, x),
+              model_->joint(limb, LimbJoint::Distal).posture};
   return s.torso_rotation * calcArmForwardKinematics(arm(h), q) + predictTorsoPosition(ctx, h);
 }
 
@@ -346,7 +349,10 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
       : predictRhythmicFlexAtStanceOnset(ctx, h);
   task.goal.active = true;
   task.goal.flex = ik.angles.flex - flexRhythmic;
-  task.goal.abd = ik.angles.abd - model_->joint(limb, LimbJoint::Abd).posture;
+  // Abduction: what the crab step's sweep leaves (CrabStep.h), at stance onset or now.
+  const auto& onset = stanceOnset(ctx, h);
+  const double xAbd = holding ? (*ctx.cpg_state)[index(limb)].x : (onset.found ? onset.x : -ctx.cpg->params().mu);
+  task.goal.abd = ik.angles.abd - model_->joint(limb, LimbJoint::Abd).posture - calcCrabSway(limb, ctx.crab, 0, xAbd);
   task.goal.elbow = ik.angles.elbow - model_->joint(limb, LimbJoint::Distal).posture;
 }
 

@@ -64,6 +64,7 @@ class DecisionLayer {
     // Where the hands' contacts began at this step (the controller's HandContactDetector);
     // none when null.
     const HandContactEdges* edges = nullptr;
+    double crab = 0;  // rad, the crab step's sweep (CrabStep.h): the arms' abduction targets move with it
   };
 
   DecisionLayer(const RobotModel& model, const ControllerParams* params);
