@@ -47,7 +47,7 @@ struct Reach {
 struct CourseRun {
   std::vector<Mark> marks;
   std::vector<Reach> reaches;
-  std::vector<double> t, x, yaw;  // torso samples every step
+  std::vector<double> t, x, y, yaw;  // torso samples every step
   bool fell = false;
 };
 
@@ -112,7 +112,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       if (!in_stance[h]) reach.skid_before_stance = slip[h].norm();
       if (s.contact[h].touching) reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
     }
-    r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.yaw.push_back(yawOf(s));
+    r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.y.push_back(s.torso_position.y()), r.yaw.push_back(yawOf(s));
   }
   r.marks = sim.controller().decision().marks();
   r.fell = sim.metrics().fell();

@@ -120,6 +120,40 @@ TEST(Course, HipSwayTurnsTheCrawlFasterThanTheStrideAsymmetryAlone) {
   EXPECT_LE(withSway, 2.0 * std::min(strideOnly, 0.0));
 }
 
+// The crab step (heading.crab, control/CrabStep.h) is a sideways actuator: held at 0.1 rad
+// on a plain crawl with its heading held, it moves the torso to the side it names by at
+// least 1 cm a cycle (a mark a few cm beyond an arm's inward reach is one or two cycles
+// ahead on a course), at >= 0.9 of the forward speed, without turning the crawl by more
+// than 5 deg more than the held crawl does.
+TEST(Course, TheCrabStepMovesTheTorsoSidewaysAtTheCrawlsSpeed) {
+  struct Moved {
+    double dx, dy, dyaw;
+  };
+  auto crawl = [](double crab) {
+    ControllerParams p;
+    p.heading.hold = true, p.heading.crab = crab;
+    const CourseRun r = run({}, 14.0, p);
+    EXPECT_FALSE(r.fell) << crab;
+    auto at = [&](double t) {
+      std::size_t i = 0;
+      while (i + 1 < r.t.size() && r.t[i] < t) ++i;
+      return i;
+    };
+    const std::size_t a = at(4.0), b = at(14.0);
+    return Moved{r.x[b] - r.x[a], r.y[b] - r.y[a], (r.yaw[b] - r.yaw[a]) * 180 / M_PI};
+  };
+  const Moved held = crawl(0.0), left = crawl(0.1), right = crawl(-0.1);
+  std::printf("[ measured ] 4-14 s, heading held: no crab dx %.3f dy %+.3f m yaw %+.1f deg; crab +0.1: %.3f %+.3f %+.1f; -0.1: %.3f %+.3f %+.1f\n",
+              held.dx, held.dy, held.dyaw, left.dx, left.dy, left.dyaw, right.dx, right.dy, right.dyaw);
+  const double cycles = 10.0 / 1.024;  // crawl_only.lua's cycle (decision.touch_time's note)
+  EXPECT_GE(left.dy - held.dy, 0.01 * cycles);
+  EXPECT_LE(right.dy - held.dy, -0.01 * cycles);
+  for (const Moved& m : {left, right}) {
+    EXPECT_GE(m.dx, 0.9 * held.dx);
+    EXPECT_LE(std::abs(m.dyaw - held.dyaw), 5.0);
+  }
+}
+
 // A course that bends is followed by turning (heading.follow_marks): 8 marks for alternating
 // hands on the hands' tracks around a centre line that turns 30 deg left over 3.4 m. At the
 // end the heading is within 15 deg of the course's (issue 12's course bar); with the planner
@@ -155,21 +189,28 @@ TEST(Course, ABendingCourseIsFollowedByTurning) {
 }
 
 
-// Two parts of issue 12's course bar, which the course configuration meets: on the 10 seeded
-// courses of 8 marks (tests/pending/test_course.cpp has the whole bar, with >= 90 % reached,
-// not met) no fall, and every final heading within 15 deg of the course's (+x).
-TEST(Course, TenSeededCoursesWithoutAFallAndTheHeadingHeld) {
+// Issue 12's course bar: on the 10 seeded courses of 8 marks (alternating hands, 0.30-0.55 m
+// apart, up to 6 cm either side of each hand's natural track, all known from the start), at
+// least 90 % of the marks reached within their 3 cm radius, no fall, and every final heading
+// within 15 deg of the course's (+x). tests/pending/test_course.cpp keeps the bar not met on
+// the same runs: each hand held within 1 cm of its touchdown point until lift-off.
+TEST(Course, TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
   double worst = 0;
+  int reached = 0, total = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     EXPECT_FALSE(r.fell) << "seed " << seed;
     const double yaw = std::abs(r.yaw.back()) * 180 / M_PI;
     EXPECT_LE(yaw, 15.0) << "seed " << seed;
     worst = std::max(worst, yaw);
+    for (const auto& m : r.marks) reached += m.reached && m.error_m && *m.error_m <= 0.03 ? 1 : 0;
+    total += static_cast<int>(r.marks.size());
   }
-  std::printf("[ measured ] worst final heading over the 10 courses: %.1f deg off the course's\n", worst);
+  std::printf("[ measured ] %d of %d marks reached within 3 cm; worst final heading over the 10 courses: %.1f deg off the course's\n",
+              reached, total, worst);
+  EXPECT_GE(reached, 0.9 * total);
 }
 
 // Issue 12, item 1: a hand on a mark stays where it lands. One mark on each hand's natural

@@ -32,11 +32,15 @@ class CrabControl {
   void reset() { crab_ = 0; }
   // Advances by dt toward the crab that closes `across` (m, > 0: the torso must move to
   // its left; none: no course to follow). engaged = false, or none, or heading.crab_gain 0,
-  // brings it back to 0 at the same rate (exactly 0 once there).
+  // brings it back to 0 at the same rate (exactly 0 once there). heading.crab, when not 0,
+  // is held instead, engaged or not (a sideways step asked for by hand).
   void update(std::optional<double> across, double dt, bool engaged) {
     double want = 0;
-    if (engaged && across && p_->crab_gain > 0)
-      want = std::clamp(p_->crab_gain * *across, -p_->crab_max, p_->crab_max);
+    if (p_->crab != 0)
+      want = p_->crab;
+    else if (engaged && across && p_->crab_gain > 0)
+      want = p_->crab_gain * *across;
+    want = std::clamp(want, -p_->crab_max, p_->crab_max);
     const double maxStep = p_->crab_rate * dt;
     crab_ += std::clamp(want - crab_, -maxStep, maxStep);
     if (want == 0 && std::abs(crab_) < 1e-12) crab_ = 0;

@@ -154,6 +154,9 @@ struct HeadingParams {
   double crab_rate = 2.0;  // rad/s
   double crab_legs = 0.3;
   double crab_outward = 0.015;  // m
+  // rad (> 0: to the left): a crab held whatever the guide says (0: the guide's). At 0.1, heading held,
+  // the plain crawl moved 0.25 m to its left over 10 s at its forward speed (legs' share 0.3).
+  double crab = 0;
 };
 
 // Gait adaptation before a mark (control/StepPlanner.h).

@@ -85,6 +85,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("heading", "crab_rate", "rad/s", 0.01, 20, "how fast the crab step may change", CRAWLSIM_REF(heading.crab_rate)),
       number("heading", "crab_legs", "1", 0, 2, "the legs' share of the crab step's sweep (the arms take 1)", CRAWLSIM_REF(heading.crab_legs)),
       number("heading", "crab_outward", "m", -0.1, 0.1, "how far outward of its hand's natural track the crab step puts the next mark", CRAWLSIM_REF(heading.crab_outward)),
+      number("heading", "crab", "rad", -0.4, 0.4, "a crab step held by hand (> 0: to the left), whatever the course guide says (0: the guide's)", CRAWLSIM_REF(heading.crab)),
       flag("planner", "enabled", "on: shorten the strides before a mark so the chosen hand's natural landing meets it", CRAWLSIM_FLAG(planner.enabled)),
       number("planner", "horizon", "m", 0, 5, "distance ahead of the torso from which a mark is planned for", CRAWLSIM_REF(planner.horizon)),
       number("planner", "min_scale", "1", 0.3, 1, "lowest factor the planner puts on cpg.mu", CRAWLSIM_REF(planner.min_scale)),

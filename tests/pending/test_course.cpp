@@ -1,7 +1,12 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): issue 12's bars for hand
 // placement along a course, not reached on this revision. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
-// into the generator; a reach's slide from touchdown until its arm's swing begins):
+// into the generator; a reach's slide from touchdown until its arm's swing begins). The
+// course bar's share reached, no fall and heading are met and in the suite since the crab
+// step: Course.TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld (tests/test_course.cpp).
+//   with the crab step (heading.crab_gain 2; main after 6a5fd7f), courseParams():
+//     76 of 80 reached; 62 of 76 reaches slid <= 1 cm on the ground, 2 of 76 kept the centre
+//     within 1 cm until lift-off
 //   with the forecast's aim correction (planner.aim_gain 0.5; main 44ebd48), courseParams():
 //     68 of 80 reached; 55 of 69 reaches slid <= 1 cm on the ground, 0 of 69 kept the centre
 //     within 1 cm until lift-off; no fall, final headings within 15 deg (69 of 80, 60 of 74
@@ -20,7 +25,7 @@
 //   on the old 2 ms explicit default (b29c1ba): courseParams() 29 of 80, 0 of 47 held; defaults 20 of 80;
 //     before the hip sway and the guide (d3c68c6) 20 of 80, within 14.9 deg
 // (bar: 72 of 80, 95 % held, 15 deg). The single-reach bar is met and built: tests/test_course.cpp.
-// Move this test to tests/ once the controller reaches the bars; never lower them.
+// Move this test to tests/ once the controller reaches the held bar; never lower it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -36,7 +41,7 @@ namespace {
 using namespace course;
 
 
-TEST(Course, TenSeededCoursesReachedWithTheHeadingHeld) {
+TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
   int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0;
