@@ -4,8 +4,9 @@
 // in-range posture at that landing's stance onset comes within the mark's radius) are what
 // the gait adaptation is for (item 3: "so the chosen hand's natural landing comes within reach
 // of the mark"). Of those within 3 cm sideways of the landing, the issue's 90 % must be
-// reached. The whole sweep's bar (>= 90 % of all points, or no miss inside the envelope) is
-// tests/pending/test_mark_envelope.cpp's, on the default controller.
+// reached. And the whole sweep's bar: >= 90 % of all 154 points reached within 3 cm (with the
+// crab step, 143). tests/pending/test_mark_envelope.cpp keeps the same bar on the default
+// controller (marks known 1 s ahead, no planner, no guide), not met.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -56,6 +57,7 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
   EXPECT_EQ(fell, 0);
   ASSERT_GT(beyond, 0) << "no point beyond the arm's reach: the check checks nothing";
   EXPECT_GE(beyondReached, 0.9 * beyond);
+  EXPECT_GE(reached, 0.9 * static_cast<double>(rows.size())) << "issue 12's bar for the widened sweep";
 }
 
 }  // namespace

@@ -161,9 +161,12 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   std::array<bool, 2> reaching{};
   for (int hi = 0; hi < 2; ++hi)
     reaching[hi] = decision_.getTask(static_cast<Hand>(hi)).phase != DecisionLayer::TaskPhase::Idle;
-  heading_.update(yaw, h, params_->heading.hold || reached_out_,
-                  guide_.update(sensors, decision_, reaching, *ctx.edges, crab_.getCrab() != 0.0));
-  crab_.update(guide_.getAcross(), h, reached_out_);
+  const std::optional<double> courseYaw = guide_.update(sensors, decision_, reaching, *ctx.edges);
+  // The crab follows the guide from the start, not from the first reach as the heading hold
+  // does: a mark beyond its arm's reach is never reached for, so nothing would engage it
+  // (the widened planned sweep: 108 of 154 gated on the first reach, 140 from the start).
+  crab_.update(guide_.getAcross(), h, true);
+  heading_.update(yaw, h, params_->heading.hold || reached_out_, courseYaw);
   ctx.crab = crab_.getCrab();
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {

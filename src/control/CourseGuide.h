@@ -34,15 +34,14 @@ class CourseGuide {
   // ahead, the direction the last marks in view ran in; none before a course was seen (or
   // with heading.follow_marks off). reaching[h]: hand h's arm carries a reach (its landing
   // is not the natural one and is not averaged into its offset). edges: this step's
-  // contact starts (every one, scuffs too, sets the offset). crabbing: the crab step shifts
-  // the landings (CrabStep.h), which are then not the natural ones either.
+  // contact starts (every one, scuffs too, sets the offset).
   std::optional<double> update(const RobotSensors& s, const DecisionLayer& d, std::array<bool, 2> reaching,
-                               const HandContactEdges& edges, bool crabbing = false) {
+                               const HandContactEdges& edges) {
     const Eigen::Vector2d torso = s.torso_position.head<2>();
     const Eigen::Vector2d fwd = calcTorsoForward(s);
     const Eigen::Vector2d left(-fwd.y(), fwd.x());
     for (int hi = 0; hi < 2; ++hi) {
-      if (edges.began[hi] && !reaching[hi] && !crabbing) {
+      if (edges.began[hi] && !reaching[hi]) {
         const double off = left.dot(s.contact[hi].point.head<2>() - torso);
         // An exponential mean over the landings (the first one sets it).
         lateral_[hi] = lateral_[hi] == kNoOffset ? off : lateral_[hi] + kOffsetWeight * (off - lateral_[hi]);
@@ -116,8 +115,9 @@ class CourseGuide {
     return std::atan2(to.y(), to.x());
   }
 
-  // m the torso lies to the right of the line that puts the next untouched mark ahead on its
-  // hand's natural track (> 0: it must move left); none without such a mark.
+  // m the torso lies to the right of the line that puts the next untouched mark ahead
+  // heading.crab_outward outward of its hand's track (> 0: it must move left); none without
+  // such a mark (or with heading.follow_marks off). The crab step closes it (CrabStep.h).
   std::optional<double> getAcross() const { return across_; }
   // The point aimed at by the last update that returned a yaw.
   const Eigen::Vector2d& getAim() const { return aim_; }

@@ -10,6 +10,11 @@ namespace crawlsim {
 namespace {
 constexpr double kPredictStep = 0.002;   // s, CPG copy's step when the context has none
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
+// rad: a natural step whose crab step sweep changed by more than this between a prediction
+// and the landing does not calibrate that prediction. Seeded courses (tests/diag, seeds 1-100,
+// the crab engaged from the start): calibrated from every step 730 of 800, the second
+// stones missed by 8-12 cm along the heading; with this 738.
+constexpr double kCrabCalibrationTol = 0.02;
 constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
 // m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
 // in swing can still reach back (the crawl's stride is 0.285 m, measured).
@@ -505,6 +510,7 @@ void DecisionLayer::update(const Context& given, double dt) {
         if (!pending_valid_[hi][bin]) {
           const Eigen::Vector3d land = predictNaturalLanding(ctx, h);
           pending_prediction_[hi][bin] = Eigen::Vector2d(land.x(), land.y());
+          pending_crab_[hi][bin] = ctx.crab;
           pending_valid_[hi][bin] = true;
         }
       }
@@ -512,6 +518,9 @@ void DecisionLayer::update(const Context& given, double dt) {
         const Eigen::Vector2d point(contact.point.x(), contact.point.y());
         for (int bin = 0; bin < kBins; ++bin) {
           if (!pending_valid_[hi][bin]) continue;
+          // The prediction takes the crab step's sweep as it was then; one that changed since
+          // moved the landing by more than a bias (kCrabCalibrationTol).
+          if (std::abs(ctx.crab - pending_crab_[hi][bin]) > kCrabCalibrationTol) continue;
           const Eigen::Vector2d err = point - pending_prediction_[hi][bin];
           if (err.norm() > kStumbleError) continue;  // a stumble is not a calibration
           const double g = calibrated_steps_[hi][bin] == 0 ? 1.0 : p_->decision.calibration_gain;

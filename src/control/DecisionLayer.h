@@ -189,6 +189,7 @@ class DecisionLayer {
   std::array<BinArray, 2> landing_bias_{};
   std::array<BinArray, 2> pending_prediction_{};
   std::array<std::array<bool, kBins>, 2> pending_valid_{};
+  std::array<std::array<double, kBins>, 2> pending_crab_{};  // the crab step's sweep when each prediction was made
   std::array<std::array<int, kBins>, 2> calibrated_steps_{};
   std::array<std::vector<int>, 2> refused_this_swing_{};  // marks the safety check refused
   static int progressBin(double progress);

@@ -143,12 +143,13 @@ struct HeadingParams {
   // sweep per m the torso lies beside the line that puts the next mark (crab_outward outward
   // of) its hand's natural track (0: off), its bound, how fast it may change, and the legs'
   // share of it (the arms take 1). Seeded courses (tests/diag, marks within 3 cm, seeds 1-100
-  // / 101-200): off 686 / 682 of 800; gain 2, outward 0.015 m: 737 / 745, no fall. Seeds
-  // 1-100, outward 0.015: gain 1 707, 3 722, 4 739 and a fall, 8 694 (0.03: 645 and a
-  // fall; 0: 676, the marks 2.2 cm inward of their landings on average against 1.6 off);
-  // gain 2, outward 0: 721, 0.025: 722. Gain 8 with the legs' share 0: 679, with the bound
-  // 0.15: 707; gain 4 with it: 723 and a fall. A crab of 0.1 moves the torso ~2.5 cm across
-  // per cycle (CrabStep.h).
+  // / 101-200 / 201-400): off 686 / 682 / 1351 of 800 / 800 / 1600; gain 2, outward 0.015 m,
+  // engaged from the start: 754 / 742 / 1498, no fall. Tuned engaged from the first reach
+  // (seeds 1-100, outward 0.015): gain 1 707, 2 737, 3 722, 4 739 and a fall, 8 694 (0.03:
+  // 645 and a fall; 0: 676, the marks 2.2 cm inward of their landings on average against 1.6
+  // off); gain 2, outward 0: 721, 0.025: 722. Gain 8 with the legs' share 0: 679, with the
+  // bound 0.15: 707; gain 4 with it: 723 and a fall. A crab of 0.1 moves the torso ~3 cm
+  // across per cycle (Course.TheCrabStepMovesTheTorsoSidewaysAtTheCrawlsSpeed).
   double crab_gain = 2.0;
   double crab_max = 0.25;
   double crab_rate = 2.0;  // rad/s

@@ -4,9 +4,9 @@
 // into the generator; a reach's slide from touchdown until its arm's swing begins). The
 // course bar's share reached, no fall and heading are met and in the suite since the crab
 // step: Course.TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld (tests/test_course.cpp).
-//   with the crab step (heading.crab_gain 2; main after 6a5fd7f), courseParams():
-//     76 of 80 reached; 62 of 76 reaches slid <= 1 cm on the ground, 2 of 76 kept the centre
-//     within 1 cm until lift-off
+//   with the crab step (heading.crab_gain 2, engaged from the start), courseParams():
+//     79 of 80 reached; 75 of 79 reaches slid <= 1 cm on the ground, 0 of 79 kept the centre
+//     within 1 cm until lift-off (gated on the first reach: 76, 62 of 76, 2 of 76)
 //   with the forecast's aim correction (planner.aim_gain 0.5; main 44ebd48), courseParams():
 //     68 of 80 reached; 55 of 69 reaches slid <= 1 cm on the ground, 0 of 69 kept the centre
 //     within 1 cm until lift-off; no fall, final headings within 15 deg (69 of 80, 60 of 74
