@@ -164,7 +164,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   const std::optional<double> courseYaw = guide_.update(sensors, decision_, reaching, *ctx.edges);
   // The crab follows the guide from the start, not from the first reach as the heading hold
   // does: a mark beyond its arm's reach is never reached for, so nothing would engage it
-  // (the widened planned sweep: 108 of 154 gated on the first reach, 140 from the start).
+  // (the widened planned sweep: 108 of 154 gated on the first reach, 143 from the start).
   crab_.update(guide_.getAcross(), h, true);
   heading_.update(yaw, h, params_->heading.hold || reached_out_, courseYaw);
   ctx.crab = crab_.getCrab();

@@ -76,7 +76,10 @@ class CourseGuide {
       const double off = lateral_[hi] != kNoOffset ? lateral_[hi] : (hi == 0 ? 1.0 : -1.0) * kDefaultOffset;
       points_.push_back({ahead, at - off * left});
       // The next mark a hand comes to, and not yet touched: the crab step's target.
-      if (open && !m.touchdown_s && ahead > 0 && ahead < next_ahead) next_ahead = ahead, across_ = left.dot(at - torso) - off - (hi == 0 ? 1.0 : -1.0) * p_->crab_outward;
+      if (open && !m.touchdown_s && ahead > 0 && ahead < next_ahead) {
+        next_ahead = ahead;
+        across_ = left.dot(at - torso) - off - (hi == 0 ? 1.0 : -1.0) * p_->crab_outward;
+      }
     }
     // Past the course's end the heading holds the direction its last marks in view ran in (a
     // bent course ends turned; heading.target, relative to the start, would turn it back).

@@ -6,8 +6,11 @@
 // marks lay more than 6 cm inward, 2 were reached). The crab sweeps every limb's abduction
 // through its stance the same way across the body: the planted hands and knees push the
 // torso sideways, and each swinging hand lands shifted the same way. Held heading, plain
-// crawl from 4 s to 14 s: a crab of 0.1 rad moved the torso 0.25 m to its side at the same
-// forward speed (legs' share 0.3; the legs alone turn the robot, the arms alone the other way).
+// crawl from 4 s to 14 s: a crab of +0.1 / -0.1 rad moved the torso 0.30 / 0.31 m to that
+// side at the same forward speed (legs' share 0.3; the legs alone turn the robot, the arms
+// alone the other way; Course.TheCrabStepMovesTheTorsoSidewaysAtTheCrawlsSpeed). The
+// controller runs it on the course guide's distance from the start of a run, and the
+// decision layer predicts landings and sets abduction goals with the sweep in them.
 // Header-only, a free-standing layer like HeadingControl; exactly 0 while not engaged.
 #include <algorithm>
 #include <cmath>
