@@ -11,10 +11,10 @@ namespace {
 constexpr double kPredictStep = 0.002;   // s, CPG copy's step when the context has none
 constexpr double kPredictHorizon = 3.0;  // s, longer than any cycle we allow
 // rad: a natural step whose crab step sweep changed by more than this between a prediction
-// and the landing does not calibrate that prediction. Seeded courses (tests/diag, seeds 1-100,
-// the crab engaged from the start, the guide's offsets then frozen while crabbing):
-// calibrated from every step 730 of 800, the second stones missed by 8-12 cm along the
-// heading; with this 738 (754 without the freeze, as kept).
+// and the landing does not calibrate that prediction. Seeded courses (tests/diag, seeds 1-100
+// / 101-200): calibrated from every step 740 / 731 of 800; with this 754 / 742. (In a form
+// that froze the course guide's offsets while crabbing, every step calibrating cost the
+// second stones most, missed by 8-12 cm along the heading.)
 constexpr double kCrabCalibrationTol = 0.02;
 constexpr double kVelocityTau = 0.5;     // s, low-pass of the torso velocity (half a cycle)
 // m a mark must lie behind both hands to count as passed: more than the ~0.1 m a hand
