@@ -106,9 +106,8 @@ double Controller::calcRhythmicTarget(int n) const {
   const double f = std::clamp((osc.x + mu) / (2 * mu), 0.0, 1.0);
   const double fade = 1.0 - std::pow(1.0 - f, g.lift_shape);
   const double lift = on * fade;
-  const double crab = crab_.getCrab();
-  if (j == LimbJoint::Abd && crab != 0.0) return posture + calcCrabSway(limb, crab, 0, osc.x) + lift * g.abd_lift;
-  return posture + lift * (j == LimbJoint::Distal ? g.elbow_lift : g.abd_lift);
+  if (j == LimbJoint::Distal) return posture + lift * g.elbow_lift;
+  return posture + calcCrabSway(limb, crab_.getCrab(), 0, osc.x) + lift * g.abd_lift;  // + 0 exactly without a crab
 }
 
 double Controller::getDiscrete(int n) const {

@@ -7,8 +7,9 @@
 // through its stance the same way across the body: the planted hands and knees push the
 // torso sideways, and each swinging hand lands shifted the same way. Held heading, plain
 // crawl from 4 s to 14 s: a crab of +0.1 / -0.1 rad moved the torso 0.30 / 0.31 m to that
-// side at the same forward speed (legs' share 0.3; the legs alone turn the robot, the arms
-// alone the other way; Course.TheCrabStepMovesTheTorsoSidewaysAtTheCrawlsSpeed). The
+// side at the same forward speed (legs' share 0.3; Course.TheCrabStepMovesTheTorsoSidewaysAtTheCrawlsSpeed).
+// Without the heading held, 0.05 rad for 10 s turned the crawl -10.8 deg with the legs'
+// share 1 and +9.0 deg with the arms alone: the share balances the two. The
 // controller runs it on the course guide's distance from the start of a run, and the
 // decision layer predicts landings and sets abduction goals with the sweep in them.
 // Header-only, a free-standing layer like HeadingControl; exactly 0 while not engaged.

@@ -308,18 +308,19 @@ double DecisionLayer::calcSwingProgress(const Context& ctx, Hand h) const {
   return phase < 0.5 ? -1.0 : (phase - 0.5) / 0.5;
 }
 
-double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const {
-  const Limb limb = armOf(h);
+double DecisionLayer::predictArmXAtStanceOnset(const Context& ctx, Hand h) const {
   const auto& onset = stanceOnset(ctx, h);
-  const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
-  return model_->joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x;
+  return onset.found ? onset.x : -ctx.cpg->params().mu;
+}
+
+double DecisionLayer::predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const {
+  return model_->joint(armOf(h), LimbJoint::Flex).posture - p_->gait.arm_scale * predictArmXAtStanceOnset(ctx, h);
 }
 
 Eigen::Vector3d DecisionLayer::predictNaturalLanding(const Context& ctx, Hand h) const {
   const Limb limb = armOf(h);
   const auto& s = *ctx.sensors;
-  const auto& onset = stanceOnset(ctx, h);
-  const double x = onset.found ? onset.x : -ctx.cpg->params().mu;
+  const double x = predictArmXAtStanceOnset(ctx, h);
   ArmAngles q{model_->joint(limb, LimbJoint::Flex).posture - p_->gait.arm_scale * x,
               model_->joint(limb, LimbJoint::Abd).posture + calcCrabSway(limb, ctx.crab, 0, x),
               model_->joint(limb, LimbJoint::Distal).posture};
@@ -356,8 +357,7 @@ void DecisionLayer::updateGoal(const Context& ctx, Hand h, bool holding) {
   task.goal.active = true;
   task.goal.flex = ik.angles.flex - flexRhythmic;
   // Abduction: what the crab step's sweep leaves (CrabStep.h), at stance onset or now.
-  const auto& onset = stanceOnset(ctx, h);
-  const double xAbd = holding ? (*ctx.cpg_state)[index(limb)].x : (onset.found ? onset.x : -ctx.cpg->params().mu);
+  const double xAbd = holding ? (*ctx.cpg_state)[index(limb)].x : predictArmXAtStanceOnset(ctx, h);
   task.goal.abd = ik.angles.abd - model_->joint(limb, LimbJoint::Abd).posture - calcCrabSway(limb, ctx.crab, 0, xAbd);
   task.goal.elbow = ik.angles.elbow - model_->joint(limb, LimbJoint::Distal).posture;
 }

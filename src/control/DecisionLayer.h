@@ -131,6 +131,8 @@ class DecisionLayer {
   double calcSwingProgress(const Context& ctx, Hand h) const;
   // Rhythmic shoulder flexion at the next stance onset.
   double predictRhythmicFlexAtStanceOnset(const Context& ctx, Hand h) const;
+  // The arm oscillator's x at its next stance onset (-mu when none is predicted).
+  double predictArmXAtStanceOnset(const Context& ctx, Hand h) const;
   const ArmGeometry& arm(Hand h) const { return arms_[static_cast<int>(h)]; }
   // solveArmIk, tolerating targets up to decision.reach_slack beyond the arm's reach.
   ArmIkResult solveReachIk(Hand h, const Eigen::Vector3d& target) const;
