@@ -98,6 +98,9 @@ TEST(Diag, Courses) {
                     m.reach_start_s && m.touchdown_s ? *m.touchdown_s - *m.reach_start_s : -1.0);
     }
     for (const auto& q : r.reaches) {
+      if (std::getenv("DIAG_REACHES"))
+        std::printf("RR seed %d %s t %.2f slide %.4f shift %.4f slip %.4f skid %.4f losses %d gap %.4f\n", seed, q.mark.c_str(),
+                    q.t, q.max_slide, q.max_shift, q.max_slip, q.skid_before_stance, q.contact_losses, q.max_gap_lost);
       slid1 += q.max_slip <= 0.01, ++reaches;
       if (q.max_slip > 0.01)
         ++slidOver, skidMost += q.skid_before_stance > 0.5 * q.max_slip, skidAlone += q.skid_before_stance > 0.01;
@@ -159,7 +162,8 @@ TEST(Diag, SkidTrace) {
   Simulation sim(model(), &params, PhysicsOptions{});
   sim.initialize();
   for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
-  const long steps = std::lround((tw + 0.2) / sim.getStepSize());
+  const double t1 = std::getenv("DIAG_T1") ? std::atof(std::getenv("DIAG_T1")) : tw + 0.2;
+  const long steps = std::lround(t1 / sim.getStepSize());
   const int fl = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Flex), el = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Distal),
             ab = jointIndex(armOf(static_cast<Hand>(h)), LimbJoint::Abd);
   for (long k = 0; k < steps; ++k) {
