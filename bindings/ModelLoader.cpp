@@ -382,6 +382,31 @@ RobotModel loadRobotModel(const std::string& path) {
     int n = lua.runFile(path, 1);
     if (n != 1 || !lua_istable(L, -1))
       throw ModelError(path + ": a model file must return a table");
+    lua_getfield(L, -1, "base");
+    if (!lua_isnil(L, -1)) {
+      // A model that changes another: `base` names a model file beside this one, whose
+      // table this one's fields replace (tables field by field). One level only.
+      if (lua_type(L, -1) != LUA_TSTRING) throw ModelError(path + ": field 'base' must be a model name (a string)");
+      const std::string baseName = lua_tostring(L, -1);
+      const std::string basePath = (std::filesystem::path(path).parent_path() / (baseName + ".lua")).string();
+      lua_pop(L, 1);
+      if (!std::filesystem::exists(basePath))
+        throw ModelError(path + ": field 'base': no model file " + basePath);
+      if (lua.runFile(basePath, 1) != 1 || !lua_istable(L, -1))
+        throw ModelError(basePath + ": a model file must return a table");
+      lua_getfield(L, -1, "base");
+      if (!lua_isnil(L, -1)) throw ModelError(path + ": field 'base': " + basePath + " has a base of its own (one level only)");
+      lua_pop(L, 1);
+      lua.runString("return function(dst, src) local function merge(d, s) for k, v in pairs(s) do "
+                    "if type(v) == 'table' and type(d[k]) == 'table' then merge(d[k], v) else d[k] = v end end end "
+                    "merge(dst, src); dst.base = nil; return dst end",
+                    "model base merge", 1);
+      lua_insert(L, -3);  // merge, derived, base -> the function below its two arguments
+      lua_insert(L, -2);  // merge, base, derived
+      lua.protectedCall(2, 1, path);
+    } else {
+      lua_pop(L, 1);
+    }
     TableReader root(L, -1, path);
     if (root.has("urdf")) return readUrdfOverlay(root, path);
     m.name = root.string("name", "unnamed");
@@ -423,6 +448,8 @@ RobotModel loadRobotModel(const std::string& path) {
       c.foot_radius = t.number("foot_radius");
       c.hand_offset = t.number("hand_offset");
       c.foot_offset = t.number("foot_offset");
+      c.palm_length = t.number("palm_length", 0.0);
+      c.hand_mass = t.number("hand_mass", 0.0);
       t.rejectUnknown();
     }
     {
@@ -478,6 +505,14 @@ void validateRobotModel(const RobotModel& m) {
   positive(c.foot_radius, "contact.foot_radius");
   positive(c.hand_offset, "contact.hand_offset");
   positive(c.foot_offset, "contact.foot_offset");
+  require(c.palm_length >= 0, w, "contact.palm_length", "must be >= 0 (0: a ball hand fixed on the forearm)");
+  if (c.hasPalm()) {
+    require(c.hand_mass > 0 && c.hand_mass < m.forearm.mass, w, "contact.hand_mass",
+            "must be in (0, forearm.mass = " + std::to_string(m.forearm.mass) + ") with a palm, got " +
+                std::to_string(c.hand_mass));
+    require(m.forearm.com_fraction * m.forearm.mass > c.hand_mass, w, "contact.hand_mass",
+            "leaves the forearm without its centre of mass: forearm.com_fraction x forearm.mass must exceed it");
+  }
   const char* kinds[6] = {"shoulder_flex", "shoulder_abd", "elbow", "hip_flex", "hip_abd", "knee"};
   for (int k = 0; k < 6; ++k) {
     const JointSpec& j = m.joints[(k < 3 ? 0 : 6) + k % 3];

@@ -19,6 +19,11 @@ inline const RobotModel& model() {
   static const RobotModel m = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler.lua");
   return m;
 }
+// The same crawler with a palm (contact.palm_length): its hands do not roll.
+inline const RobotModel& palmModel() {
+  static const RobotModel m = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler_palm.lua");
+  return m;
+}
 
 inline double yawOf(const RobotSensors& s) { return std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0)); }
 
@@ -60,9 +65,10 @@ inline ControllerParams courseParams() {
   return p;
 }
 
-inline CourseRun run(const std::vector<Mark>& marks, double seconds, const ControllerParams& given = {}) {
+inline CourseRun run(const std::vector<Mark>& marks, double seconds, const ControllerParams& given = {},
+                     const RobotModel& robot = model()) {
   ControllerParams params = given;
-  Simulation sim(model(), &params, PhysicsOptions{});
+  Simulation sim(robot, &params, PhysicsOptions{});
   sim.initialize();
   for (const auto& m : marks) sim.controller().decision().addMark(m);
   CourseRun r;
@@ -96,14 +102,14 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       const bool stance = Cpg::inStance(sim.controller().getCpgState()[index(armOf(static_cast<Hand>(h)))]);
       const bool swingBegan = in_stance[h] && !stance;
       in_stance[h] = in_stance[h] || stance;
-      if (swingBegan || (!s.contact[h].touching && s.hand_position[h].z() - model().contact.hand_radius > kLiftOff)) {
+      if (swingBegan || (!s.contact[h].touching && s.hand_position[h].z() - robot.contact.hand_radius > kLiftOff)) {
         tracking[h] = false;
         continue;
       }
       auto& reach = r.reaches[slot[h]];
       if (!s.contact[h].touching) {
         if (was_touching[h]) ++reach.contact_losses;
-        reach.max_gap_lost = std::max(reach.max_gap_lost, s.hand_position[h].z() - model().contact.hand_radius);
+        reach.max_gap_lost = std::max(reach.max_gap_lost, s.hand_position[h].z() - robot.contact.hand_radius);
       }
       was_touching[h] = s.contact[h].touching;
       reach.max_slide = std::max(reach.max_slide, (s.hand_position[h].head<2>() - start[h]).norm());
@@ -156,9 +162,9 @@ inline const CourseRun& plainCrawl() {
 }
 
 // Natural landings of a plain crawl: the fifth (t > 4.5 s left, 5.0 s right), ground (x, y).
-inline std::array<Eigen::Vector2d, 2> naturalLandings() {
+inline std::array<Eigen::Vector2d, 2> naturalLandings(const RobotModel& robot = model()) {
   ControllerParams params;
-  Simulation sim(model(), &params, PhysicsOptions{});
+  Simulation sim(robot, &params, PhysicsOptions{});
   sim.initialize();
   const long n = std::lround(6.0 / sim.getStepSize());
   for (long k = 0; k < n; ++k) sim.step();
@@ -173,8 +179,8 @@ inline std::array<Eigen::Vector2d, 2> naturalLandings() {
 }
 
 // Natural tracks of a plain crawl: the y of those landings, and the left one's x.
-inline std::pair<double, double> naturalTrack(double* startX) {
-  const auto at = naturalLandings();
+inline std::pair<double, double> naturalTrack(double* startX, const RobotModel& robot = model()) {
+  const auto at = naturalLandings(robot);
   *startX = at[0].x();
   return {at[0].y(), at[1].y()};
 }

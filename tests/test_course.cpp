@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "CourseRun.h"
@@ -244,82 +245,112 @@ TEST(Course, AHandOnAMarkOnItsNaturalLandingDoesNotSlide) {
   }
 }
 
+// A reach on a hand's natural landing, over its first continuous contact (the grip on):
+// how far the hand's centre moved from its touchdown point, how far it slid (its contact's
+// slip velocity integrated), and how far a ball turning with the forearm would have rolled
+// (z_c times the forearm's turn: v = omega x z_c z, z_c the centre's height).
+struct PlantedContact {
+  double seconds = 0;
+  double moved = 0;        // m, largest |centre - touchdown point|
+  double slip = 0;         // m, |slip| at the end
+  double forearm_roll = 0; // m, largest |roll| a ball fixed on the forearm would have made
+  double gap = 0;          // m, largest |centre - (touchdown + slip + forearm roll)|
+  double roll = 0;         // m, largest |centre - (touchdown + slip)|: the hand's own roll
+  double max_slip = 0;     // m, largest |slip|
+};
+
+PlantedContact measurePlantedContact(const RobotModel& robot, Hand hand) {
+  const int h = static_cast<int>(hand);
+  const auto landing = naturalLandings(robot);
+  Mark m;
+  m.id = "m", m.hand = hand, m.x = landing[h].x(), m.y = landing[h].y();
+  ControllerParams params;
+  Simulation sim(robot, &params, PhysicsOptions{});
+  sim.initialize();
+  sim.controller().decision().addMark(m);
+  // The forearm's frame in the ground: its axis (elbow to hand) and the elbow's pin axis
+  // (normal to upper arm and forearm), from the arm's forward kinematics; the elbow and
+  // the shoulder are those of an arm without forearm and without either segment.
+  const ArmGeometry arm = calcArmGeometry(robot, hand);
+  ArmGeometry toElbow = arm;
+  toElbow.lower = 0;
+  ArmGeometry toShoulder = toElbow;
+  toShoulder.upper = 0;
+  const Limb limb = armOf(hand);
+  auto forearmFrame = [&](const RobotSensors& s) {
+    const ArmAngles q{s.q[jointIndex(limb, LimbJoint::Flex)], s.q[jointIndex(limb, LimbJoint::Abd)],
+                      s.q[jointIndex(limb, LimbJoint::Distal)]};
+    const Eigen::Vector3d shoulder = calcArmForwardKinematics(toShoulder, q), elbow = calcArmForwardKinematics(toElbow, q);
+    const Eigen::Vector3d d = (calcArmForwardKinematics(arm, q) - elbow).normalized();
+    const Eigen::Vector3d n = (elbow - shoulder).cross(d).normalized();
+    Eigen::Matrix3d R;
+    R << d, n, d.cross(n);
+    return Eigen::Matrix3d(s.torso_rotation * R);
+  };
+  const double dt = sim.getStepSize();
+  PlantedContact out;
+  bool tracking = false;
+  Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d slip = Eigen::Vector2d::Zero(), roll = Eigen::Vector2d::Zero();
+  for (long k = 0, n = std::lround(8.0 / dt); k < n; ++k) {
+    sim.step();
+    const RobotSensors& s = sim.getSensors();
+    for (const auto& e : sim.controller().decision().takeEvents())
+      if (e.kind == ReachEvent::Kind::Touchdown && e.hand == hand && !tracking)
+        tracking = true, c0 = s.hand_position[h], R0 = forearmFrame(s);
+    if (!tracking || (s.hand_position[h] - c0).norm() == 0) continue;  // from the step after touchdown
+    if (!s.contact[h].touching) break;
+    // Over each step: the slip at the step's end velocity (the integrator moves positions
+    // by the end velocity, and the friction spring stretches by it), the forearm's angular
+    // velocity from its frame's turn (R R0^T = I + [omega dt]x to first order).
+    const Eigen::Matrix3d R = forearmFrame(s), W = R * R0.transpose();
+    const Eigen::Vector3d omega = Eigen::Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / (2 * dt);
+    R0 = R;
+    slip += dt * s.contact[h].slip_velocity.head<2>();
+    roll += dt * s.hand_position[h].z() * Eigen::Vector2d(omega.y(), -omega.x());
+    out.seconds += dt;
+    const Eigen::Vector2d moved = (s.hand_position[h] - c0).head<2>();
+    out.moved = std::max(out.moved, moved.norm());
+    out.forearm_roll = std::max(out.forearm_roll, roll.norm());
+    out.gap = std::max(out.gap, (moved - slip - roll).norm());
+    out.roll = std::max(out.roll, (moved - slip).norm());
+    out.max_slip = std::max(out.max_slip, slip.norm());
+  }
+  out.slip = slip.norm();
+  if (!tracking) throw std::runtime_error(std::string(handName(hand)) + ": no touchdown on the mark");
+  std::printf("[ measured ] %s, %s hand, %.3f s in contact: centre moved %.4f m, slid %.4f m (%.4f at most), "
+              "rolled %.4f m; a ball on the forearm rolls %.4f m; centre - (touchdown + slip + that roll) %.4f m at most\n",
+              robot.name.c_str(), std::string(handName(hand)).c_str(), out.seconds, out.moved, out.slip, out.max_slip, out.roll,
+              out.forearm_roll, out.gap);
+  return out;
+}
+
 // Why issue 12's held bar (the hand's centre within 1 cm of its touchdown point until
-// lift-off) is not met on this model: the hand is a rigid sphere on the forearm, and a
-// sphere's centre moves by its slip plus its roll, v_centre = v_contact + omega x (z_c z)
-// (closed form; omega the forearm's angular velocity, z_c the centre's height: the hand's
-// radius less its sinking). With the hand planted, the forearm's
-// turn is fixed by where the shoulder goes (three joints, no wrist), so the roll is not the
-// controller's to remove. Checked over the first continuous contact of a reach on each
-// hand's natural landing, the grip on: centre = touchdown + slip + roll within 0.5 mm, and the
-// roll alone over 1 cm.
+// lift-off) is not met on the hand-made model: its hand is a rigid ball on the forearm, so
+// its centre moves by its slip plus its roll (closed form), and with the hand planted the
+// forearm's turn is fixed by where the shoulder goes (three joints, no wrist): the roll is
+// not the controller's to remove. Centre = touchdown + slip + roll within 0.5 mm (measured
+// 0.1 / 0.2 mm), the roll alone over 1 cm (1.32 / 1.34 cm).
 TEST(Course, APlantedHandsCentreMovesByItsSlipPlusItsRoll) {
-  const auto landing = naturalLandings();
   for (const Hand hand : {Hand::Left, Hand::Right}) {
-    const int h = static_cast<int>(hand);
-    Mark m;
-    m.id = "m", m.hand = hand, m.x = landing[h].x(), m.y = landing[h].y();
-    ControllerParams params;
-    Simulation sim(model(), &params, PhysicsOptions{});
-    sim.initialize();
-    sim.controller().decision().addMark(m);
-    // The forearm's frame in the ground: its axis (elbow to hand) and the elbow's pin axis
-    // (normal to upper arm and forearm), from the arm's forward kinematics; the elbow and
-    // the shoulder are that of an arm without forearm and without either segment.
-    const ArmGeometry arm = calcArmGeometry(model(), hand);
-    ArmGeometry toElbow = arm;
-    toElbow.lower = 0;
-    ArmGeometry toShoulder = toElbow;
-    toShoulder.upper = 0;
-    const Limb limb = armOf(hand);
-    auto forearmFrame = [&](const RobotSensors& s) {
-      const ArmAngles q{s.q[jointIndex(limb, LimbJoint::Flex)], s.q[jointIndex(limb, LimbJoint::Abd)],
-                        s.q[jointIndex(limb, LimbJoint::Distal)]};
-      const Eigen::Vector3d shoulder = calcArmForwardKinematics(toShoulder, q), elbow = calcArmForwardKinematics(toElbow, q);
-      const Eigen::Vector3d d = (calcArmForwardKinematics(arm, q) - elbow).normalized();
-      const Eigen::Vector3d n = (elbow - shoulder).cross(d).normalized();
-      Eigen::Matrix3d R;
-      R << d, n, d.cross(n);
-      return Eigen::Matrix3d(s.torso_rotation * R);
-    };
-    const double dt = sim.getStepSize();
-    bool tracking = false, done = false;
-    Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
-    Eigen::Vector2d slip = Eigen::Vector2d::Zero(), roll = Eigen::Vector2d::Zero(), worst = Eigen::Vector2d::Zero();
-    double worstGap = 0, seconds = 0;
-    for (long k = 0, n = std::lround(8.0 / dt); k < n && !done; ++k) {
-      sim.step();
-      const RobotSensors& s = sim.getSensors();
-      for (const auto& e : sim.controller().decision().takeEvents())
-        if (e.kind == ReachEvent::Kind::Touchdown && e.hand == hand && !tracking)
-          tracking = true, c0 = s.hand_position[h], R0 = forearmFrame(s);
-      if (!tracking || (s.hand_position[h] - c0).norm() == 0) continue;  // from the step after touchdown
-      if (!s.contact[h].touching) {
-        done = true;
-        break;
-      }
-      // Over each step: the slip at the step's end velocity (the integrator moves positions
-      // by the end velocity, and the friction spring stretches by it), the forearm's angular
-      // velocity from its frame's turn (R R0^T = I + [omega dt]x to first order).
-      const Eigen::Matrix3d R = forearmFrame(s), W = R * R0.transpose();
-      const Eigen::Vector3d omega = Eigen::Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / (2 * dt);
-      const Eigen::Vector2d v = s.contact[h].slip_velocity.head<2>();
-      slip += dt * v;
-      roll += dt * s.hand_position[h].z() * Eigen::Vector2d(omega.y(), -omega.x());
-      seconds += dt;
-      R0 = R;
-      const Eigen::Vector2d moved = (s.hand_position[h] - c0).head<2>();
-      worstGap = std::max(worstGap, (moved - slip - roll).norm());
-      if (roll.norm() > worst.norm()) worst = roll;
-    }
-    ASSERT_TRUE(tracking) << handName(hand) << ": no touchdown on the mark";
-    std::printf("[ measured ] %s hand, %.3f s in contact: roll %.4f m at most, slip %.4f m at the end; "
-                "centre - (touchdown + slip + roll) %.4f m at most\n",
-                std::string(handName(hand)).c_str(), seconds, worst.norm(), slip.norm(), worstGap);
-    EXPECT_GT(seconds, 0.3) << handName(hand);  // a stance's contact, not a bounce
-    EXPECT_LT(worstGap, 0.0005) << handName(hand);
-    EXPECT_GT(worst.norm(), 0.01) << handName(hand);
+    const PlantedContact c = measurePlantedContact(model(), hand);
+    EXPECT_GT(c.seconds, 0.3) << handName(hand);  // a stance's contact, not a bounce
+    EXPECT_LT(c.gap, 0.0005) << handName(hand);
+    EXPECT_GT(c.forearm_roll, 0.01) << handName(hand);
+  }
+}
+
+// The palm (models/icub_crawler_palm.lua) takes the roll away: the same reach, the forearm
+// turning as much (a ball on it would roll over 1 cm), and the hand's centre moves no more
+// than its slip and the palm's give. Its own roll (centre - touchdown - slip) within half
+// of what a ball on the forearm rolls.
+TEST(Course, APalmKeepsAPlantedHandFromRolling) {
+  for (const Hand hand : {Hand::Left, Hand::Right}) {
+    const PlantedContact c = measurePlantedContact(palmModel(), hand);
+    EXPECT_GT(c.seconds, 0.3) << handName(hand);
+    EXPECT_GT(c.forearm_roll, 0.01) << handName(hand);
+    EXPECT_LT(c.roll, 0.5 * c.forearm_roll) << handName(hand);
   }
 }
 

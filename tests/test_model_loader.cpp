@@ -323,3 +323,63 @@ TEST_F(ModelLoaderFiles, MissingFileIsReported) {
   const std::string msg = loadError(path);
   expectContains(msg, path);
 }
+
+namespace crawlsim {
+namespace {
+
+// models/icub_crawler_palm.lua: the hand-made crawler (its `base`) with a palm, nothing else.
+TEST(ModelLoader, ThePalmModelIsTheCrawlerWithAPalm) {
+  const RobotModel base = loadRobotModel(kDefaultModel);
+  const RobotModel palm = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler_palm.lua");
+  EXPECT_EQ(palm.name, "icub_crawler_palm");
+  EXPECT_FALSE(base.contact.hasPalm());
+  ASSERT_TRUE(palm.contact.hasPalm());
+  EXPECT_DOUBLE_EQ(palm.contact.palm_length, 0.06);
+  EXPECT_DOUBLE_EQ(palm.contact.hand_mass, 0.25);
+  EXPECT_DOUBLE_EQ(palm.totalMass(), base.totalMass());  // the hand's mass is the forearm's
+  EXPECT_DOUBLE_EQ(palm.contact.hand_radius, base.contact.hand_radius);
+  EXPECT_DOUBLE_EQ(palm.contact.tangential_stiffness, base.contact.tangential_stiffness);
+  for (int n = 0; n < kNumJoints; ++n) {
+    EXPECT_DOUBLE_EQ(palm.joints[n].kp, base.joints[n].kp) << n;
+    EXPECT_DOUBLE_EQ(palm.joints[n].posture, base.joints[n].posture) << n;
+  }
+}
+
+TEST_F(ModelLoaderFiles, ADerivedModelReplacesOnlyTheFieldsItGives) {
+  write("basecopy.lua", text_);
+  const std::string path = write("derived.lua",
+                                 "return { base = 'basecopy', name = 'derived',\n"
+                                 "  contact = { palm_length = 0.05, hand_mass = 0.2 },\n"
+                                 "  joints = { elbow = { kp = 99 } } }\n");
+  const RobotModel b = loadRobotModel(kDefaultModel), d = loadRobotModel(path);
+  EXPECT_EQ(d.name, "derived");
+  EXPECT_EQ(d.source_file, path);
+  EXPECT_DOUBLE_EQ(d.contact.palm_length, 0.05);
+  EXPECT_DOUBLE_EQ(d.contact.hand_mass, 0.2);
+  EXPECT_DOUBLE_EQ(d.contact.stiffness, b.contact.stiffness);  // a table's other fields stay
+  for (Limb l : {Limb::LeftArm, Limb::RightArm}) {
+    EXPECT_DOUBLE_EQ(d.joint(l, LimbJoint::Distal).kp, 99.0);
+    EXPECT_DOUBLE_EQ(d.joint(l, LimbJoint::Distal).kd, b.joint(l, LimbJoint::Distal).kd);
+    EXPECT_DOUBLE_EQ(d.joint(l, LimbJoint::Distal).max, b.joint(l, LimbJoint::Distal).max);
+  }
+  EXPECT_DOUBLE_EQ(d.totalMass(), b.totalMass());
+}
+
+TEST_F(ModelLoaderFiles, ABadBaseOrPalmIsNamed) {
+  expectContains(loadError(write("nobase.lua", "return { base = 'no_such_model' }\n")), "field 'base': no model file");
+  expectContains(loadError(write("numbase.lua", "return { base = 3 }\n")), "field 'base' must be a model name");
+  write("basecopy.lua", text_);
+  write("middle.lua", "return { base = 'basecopy' }\n");
+  expectContains(loadError(write("chained.lua", "return { base = 'middle' }\n")), "one level only");
+  expectContains(loadError(write("heavyhand.lua", "return { base = 'basecopy', contact = { palm_length = 0.06, hand_mass = 2 } }\n")),
+                 "contact.hand_mass");
+  expectContains(loadError(write("nohand.lua", "return { base = 'basecopy', contact = { palm_length = 0.06 } }\n")),
+                 "contact.hand_mass");
+  expectContains(loadError(write("negpalm.lua", "return { base = 'basecopy', contact = { palm_length = -1 } }\n")),
+                 "contact.palm_length");
+  expectContains(loadError(write("typo.lua", "return { base = 'basecopy', contact = { palm_lenght = 0.06 } }\n")),
+                 "palm_length");
+}
+
+}  // namespace
+}  // namespace crawlsim

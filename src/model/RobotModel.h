@@ -45,6 +45,13 @@ struct ContactSpec {
   double hand_radius = 0, knee_radius = 0, foot_radius = 0;
   double hand_offset = 0;        // elbow to hand contact centre, m
   double foot_offset = 0;        // knee to foot contact centre, m
+  // m. 0: each hand is a ball fixed on its forearm, which rolls as the forearm turns over
+  // it. > 0: the ball hangs from a free (ball) wrist at its centre and is a palm that resists
+  // turning against the ground, up to palm_length / 2 x its load: a planted hand stays put
+  // while the forearm pivots over it.
+  double palm_length = 0;
+  double hand_mass = 0;          // kg, of forearm.mass, the hand's own body (palm_length > 0)
+  bool hasPalm() const { return palm_length > 0; }
 };
 
 struct TorsoSpec {

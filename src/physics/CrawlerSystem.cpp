@@ -55,6 +55,8 @@ CrawlerSystem::Impl::Stretch zeroStretch() {
   return z;
 }
 
+CrawlerSystem::Impl::PalmTurn zeroPalmTurn() { return {Vec3(0), Vec3(0)}; }
+
 // --- Each actuated joint: its torque-limited PD servo toward the commanded angle and
 // rate, plus its compliant limit stop. ---
 struct JointTorque {
@@ -138,6 +140,8 @@ class GroundContactForce : public Force::Custom::Implementation {
   void realizeTopology(State& s) const override {
     sys_->stretch_var =
         sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<CrawlerSystem::Impl::Stretch>(zeroStretch()));
+    sys_->palm_turn_var =
+        sys_->forces.allocateDiscreteVariable(s, Stage::Dynamics, new Value<CrawlerSystem::Impl::PalmTurn>(zeroPalmTurn()));
   }
   void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&, Vector&) const override {
     const CrawlerSystem::Impl::Stretch& stretch = sys_->getStretch(s);
@@ -148,6 +152,9 @@ class GroundContactForce : public Force::Custom::Implementation {
       const MobilizedBody& mb = sys_->matter.getMobilizedBody(site.body);
       const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
       mb.applyForceToBodyPoint(s, stationOnBody, c.force, bodyForces);
+      if (i < 2 && sys_->model.contact.hasPalm())
+        mb.applyBodyTorque(s, evalPalmTorque(sys_->matter, s, site, sys_->model.contact, c, sys_->getPalmTurn(s)[i]).torque,
+                           bodyForces);
     }
   }
   Real calcPotentialEnergy(const State& s) const override {
@@ -219,6 +226,22 @@ SphereContact evalSphereContact(const SimbodyMatterSubsystem& matter, const Stat
   return c;
 }
 
+PalmTorque evalPalmTorque(const SimbodyMatterSubsystem& matter, const State& s, const SphereSite& site,
+                          const ContactSpec& spec, const SphereContact& contact, const Vec3& turn) {
+  PalmTorque p;
+  if (!contact.touching) return p;
+  const Vec3 w = matter.getMobilizedBody(site.body).getBodyAngularVelocity(s);
+  p.turn_rate = Vec3(w[0], w[1], 0);
+  p.stiffness = spec.tangential_stiffness * site.radius * site.radius;
+  p.damping = spec.tangential_dissipation * site.radius * site.radius;
+  Vec3 t = -p.stiffness * turn - p.damping * p.turn_rate;
+  const double cap = 0.5 * spec.palm_length * contact.normal_force, mag = t.norm();
+  p.sticking = !(mag > cap);
+  if (mag > cap) t *= cap / mag;
+  p.torque = t;
+  return p;
+}
+
 CrawlerSystem::Impl::Impl(const RobotModel& m, const PhysicsOptions& opt)
     : model(m), options(opt), matter(system), forces(system) {
   Force::UniformGravity(forces, matter, Vec3(0, 0, -model.gravity));
@@ -254,8 +277,22 @@ void CrawlerSystem::Impl::buildHandMade() {
     // Pin about z of its frame: elbow flexes about -y (forearm forward), knee about +y.
     const Rotation R_PF = arm ? frameFromAxes(Vec3(1, 0, 0), Vec3(0, 0, 1))
                               : frameFromAxes(Vec3(1, 0, 0), Vec3(0, 0, -1));
+    // With a palm the hand is a body of its own on a ball wrist at its centre: the forearm
+    // keeps the rest of the mass, placed so that the two have the rigid forearm's centre.
+    SegmentSpec forearmAlone = dist;
+    if (arm && model.contact.hasPalm()) {
+      const double mh = model.contact.hand_mass, L = model.contact.hand_offset;
+      forearmAlone.mass = dist.mass - mh;
+      forearmAlone.com_fraction = (dist.com_fraction * dist.length * dist.mass - mh * L) / (forearmAlone.mass * dist.length);
+    }
     distal[n] = MobilizedBody::Pin(proximal[n], Transform(R_PF, Vec3(-prox.length, 0, 0)),
-                                   segmentBody(dist), Transform(R_PF, Vec3(0)));
+                                   segmentBody(forearmAlone), Transform(R_PF, Vec3(0)));
+    if (arm && model.contact.hasPalm()) {
+      const double mh = model.contact.hand_mass, r = model.contact.hand_radius;
+      const Body::Rigid handBody(MassProperties(mh, Vec3(0), mh * UnitInertia::sphere(r)));
+      hand[isLeft(limb) ? 0 : 1] = MobilizedBody::Ball(distal[n], Transform(Vec3(-model.contact.hand_offset, 0, 0)), handBody,
+                                                        Transform());
+    }
   }
 
   // Contact spheres.
@@ -266,8 +303,13 @@ void CrawlerSystem::Impl::buildHandMade() {
   };
   const int LA = index(Limb::LeftArm), RA = index(Limb::RightArm);
   const int LL = index(Limb::LeftLeg), RL = index(Limb::RightLeg);
-  site(ContactSite::LeftHand, distal[LA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
-  site(ContactSite::RightHand, distal[RA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
+  if (c.hasPalm()) {
+    site(ContactSite::LeftHand, hand[0], Vec3(0), c.hand_radius);
+    site(ContactSite::RightHand, hand[1], Vec3(0), c.hand_radius);
+  } else {
+    site(ContactSite::LeftHand, distal[LA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
+    site(ContactSite::RightHand, distal[RA], Vec3(-c.hand_offset, 0, 0), c.hand_radius);
+  }
   site(ContactSite::LeftKnee, proximal[LL], Vec3(-model.thigh.length, 0, 0), c.knee_radius);
   site(ContactSite::RightKnee, proximal[RL], Vec3(-model.thigh.length, 0, 0), c.knee_radius);
   site(ContactSite::LeftFoot, distal[LL], Vec3(-c.foot_offset, 0, 0), c.foot_radius);
@@ -359,6 +401,24 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
       along(1, spec.tangential_dissipation, spec.tangential_stiffness);
     }
   }
+  if (!spec.hasPalm()) return;
+  const PalmTurn& turn = getPalmTurn(s);
+  for (int h = 0; h < 2; ++h) {
+    const SphereSite& site = sites[h];
+    const SphereContact c = evalSphereContact(matter, s, site, spec, stretch[h]);
+    const PalmTorque p = evalPalmTorque(matter, s, site, spec, c, turn[h]);
+    if (!c.touching) continue;
+    const MobilizedBody& mb = matter.getMobilizedBody(site.body);
+    mb.applyBodyTorque(s, p.torque, body);
+    if (!p.sticking) continue;
+    // The hand's turn about x and y is J_w u: the angular spring and damper along its rows.
+    for (int axis = 0; axis < 2; ++axis) {
+      Vec3 d(0);
+      d[axis] = 1;
+      jac.calcAngularJacobianRow(site.body, d, row);
+      jac.addAlong(row, p.damping, p.stiffness);
+    }
+  }
 }
 
 const JointCommand& CrawlerSystem::Impl::getCommand(const State& s) const {
@@ -386,9 +446,18 @@ void CrawlerSystem::Impl::setStretch(State& s, const Stretch& st) const {
   Value<Stretch>::updDowncast(forces.updDiscreteVariable(s, stretch_var)).upd() = st;
 }
 
+const CrawlerSystem::Impl::PalmTurn& CrawlerSystem::Impl::getPalmTurn(const State& s) const {
+  return Value<PalmTurn>::downcast(forces.getDiscreteVariable(s, palm_turn_var)).get();
+}
+
+void CrawlerSystem::Impl::setPalmTurn(State& s, const PalmTurn& t) const {
+  Value<PalmTurn>::updDowncast(forces.updDiscreteVariable(s, palm_turn_var)).upd() = t;
+}
+
 // The stretch after a step: it grows by h times the slip velocity at the step's end,
 // capped at the Coulomb force; written into the state the next step starts from.
 void CrawlerSystem::Impl::updateFrictionState(double h) {
+  const double dt = h;
   const ContactSpec& spec = model.contact;
   if (spec.tangential_stiffness <= 0) return;
   const State& s = getState();
@@ -406,7 +475,28 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
     const double len = stretch[i].norm();
     if (len > cap) stretch[i] *= cap / len;
   }
-  setStretch(updState(), stretch);
+  if (!spec.hasPalm()) {
+    setStretch(updState(), stretch);
+    return;
+  }
+  // The palms' turn, the same way: it grows by h times the hand's turn rate, capped where
+  // its spring reaches the palm's torque limit; zero off the ground.
+  PalmTurn turn = getPalmTurn(s);
+  const Stretch& held = getStretch(s);
+  for (int hi = 0; hi < 2; ++hi) {
+    const SphereContact c = evalSphereContact(matter, s, sites[hi], spec, held[hi]);
+    const PalmTorque p = evalPalmTorque(matter, s, sites[hi], spec, c, turn[hi]);
+    if (!c.touching || p.stiffness <= 0) {
+      turn[hi] = Vec3(0);
+      continue;
+    }
+    turn[hi] += dt * p.turn_rate;
+    const double cap = 0.5 * spec.palm_length * c.normal_force / p.stiffness, len = turn[hi].norm();
+    if (len > cap) turn[hi] *= cap / len;
+  }
+  State& next = updState();
+  setStretch(next, stretch);
+  setPalmTurn(next, turn);
 }
 
 const MobilizedBody& CrawlerSystem::Impl::jointBody(int n) const { return matter.getMobilizedBody(slots[n].body); }
@@ -483,6 +573,7 @@ void CrawlerSystem::initialize(const JointCommand& first_command) {
   I.setCommand(s, first_command);
   I.setFirstCommand(s, first_command);
   I.setStretch(s, zeroStretch());  // the default state's, said again
+  I.setPalmTurn(s, zeroPalmTurn());
   I.steps = 0;
   if (I.options.integrator == Integrator::SemiExplicitEuler) {
     I.integrator = std::make_unique<SemiExplicitEulerIntegrator>(I.system, I.options.step);

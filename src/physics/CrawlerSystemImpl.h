@@ -34,6 +34,19 @@ struct SphereContact {
 SphereContact evalSphereContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
                                 const SphereSite& site, const ContactSpec& spec, const SimTK::Vec3& stretch);
 
+// The palm's resistance to a planted ball hand turning against the ground (models with
+// contact.palm_length > 0): a stick-slip angular spring-damper on the hand's horizontal turn
+// since touchdown, k = tangential_stiffness r^2 and c = tangential_dissipation r^2 (the pad's
+// tangential spring at the ball's rim), capped at palm_length / 2 x the normal force.
+struct PalmTorque {
+  SimTK::Vec3 torque{0};   // on the hand's body, ground frame (z = 0)
+  SimTK::Vec3 turn_rate{0};  // the hand's angular velocity about the ground's x and y
+  double stiffness = 0, damping = 0;
+  bool sticking = false;   // below the cap: its spring and damper act
+};
+PalmTorque evalPalmTorque(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s, const SphereSite& site,
+                          const ContactSpec& spec, const SphereContact& contact, const SimTK::Vec3& turn);
+
 // Where actuated joint n lives in the multibody: crawler angle = sign * (q - offset) of
 // coordinate `coordinate` of `body` (the hand-made model: sign 1, offset 0, exactly q).
 struct JointSlot {
@@ -55,6 +68,7 @@ struct CrawlerSystem::Impl {
   SimTK::MobilizedBody::Free torso;
   std::array<SimTK::MobilizedBody, kNumLimbs> proximal;  // upper arms, thighs
   std::array<SimTK::MobilizedBody, kNumLimbs> distal;    // forearms, shanks
+  std::array<SimTK::MobilizedBody, 2> hand;             // with a palm: each hand's body on its wrist
   std::array<JointSlot, kNumJoints> slots;
   // The torso frame on the torso body (a URDF robot's root link); identity for the hand-made.
   bool torso_is_body_frame = true;
@@ -73,6 +87,12 @@ struct CrawlerSystem::Impl {
   // Allocated by the two force elements' realizeTopology().
   using Stretch = std::array<SimTK::Vec3, kNumContactSites>;
   SimTK::DiscreteVariableIndex command_var, first_command_var, stretch_var;
+  // With a palm: each hand's turn about the ground's x and y since touchdown (its angular
+  // spring's stretch), held and updated like the friction springs' stretch.
+  using PalmTurn = std::array<SimTK::Vec3, 2>;
+  SimTK::DiscreteVariableIndex palm_turn_var;
+  const PalmTurn& getPalmTurn(const SimTK::State& s) const;
+  void setPalmTurn(SimTK::State& s, const PalmTurn& t) const;
   // The command the servos hold over the step starting at s (the first step's at t = 0).
   const JointCommand& getHeldCommand(const SimTK::State& s) const;
   const JointCommand& getCommand(const SimTK::State& s) const;  // the held command variable

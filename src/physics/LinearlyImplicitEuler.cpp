@@ -49,6 +49,11 @@ void ForceJacobians::calcPointJacobianRow(MobilizedBodyIndex b, const Vec3& X, c
   for (int u : chain_[b]) row[u] = dot(d, v0_[u] + w_[u] % X);
 }
 
+void ForceJacobians::calcAngularJacobianRow(MobilizedBodyIndex b, const Vec3& d, std::vector<double>& row) const {
+  row.assign(n_, 0.0);
+  for (int u : chain_[b]) row[u] = dot(d, w_[u]);
+}
+
 void LinearlyImplicitEuler::initTopology(const State& s) {
   const SimbodyMatterSubsystem& matter = system_.getMatterSubsystem();
   const int n = s.getNU();

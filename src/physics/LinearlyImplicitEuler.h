@@ -32,12 +32,15 @@ class ForceJacobians {
   // along the ground direction d (valid during the step's force evaluation).
   void calcPointJacobianRow(SimTK::MobilizedBodyIndex b, const SimTK::Vec3& X, const SimTK::Vec3& d,
                             std::vector<double>& row) const;
+  // Row d^T J_w (1 x n) of the angular velocity Jacobian of body b, about the ground
+  // direction d.
+  void calcAngularJacobianRow(SimTK::MobilizedBodyIndex b, const SimTK::Vec3& d, std::vector<double>& row) const;
   int size() const { return n_; }
   bool wantsStiffness() const { return with_stiffness_; }
   // A generalised force on mobility u with damping c (= -df/du) and stiffness k (= -df/dq).
   void addMobility(int u, double c, double k);
   // A force along the row J (1 x n: the force's direction times the Jacobian of its point),
-  // f = -c J u - k (displacement along J).
+  // f = -c J u - k (displacement along J); or a torque along an angular row.
   void addAlong(const std::vector<double>& J, double c, double k);
   const std::vector<double>& getDamping() const { return damping_; }
   const std::vector<double>& getStiffness() const { return stiffness_; }

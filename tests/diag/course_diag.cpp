@@ -2,7 +2,9 @@
 // issue 12's courses, asserting nothing. Copy it to tests/test_zz_diag.cpp and run
 //   build/tests/crawlsim_tests --gtest_filter='Diag.Courses'
 // Environment: DIAG_S0 / DIAG_S1 the seeds (1 / 40), DIAG_PARAMS "group.name=value,..." over
-// course::courseParams() (DIAG_DEFAULT: over the defaults), DIAG_VERBOSE a line per miss.
+// course::courseParams() (DIAG_DEFAULT: over the defaults), DIAG_VERBOSE a line per miss,
+// DIAG_REACHES a line per reach (its slide, shift, slip, skid), DIAG_MODEL=palm the crawler
+// with a palm (Diag.Courses).
 //   Diag.Courses: marks reached within 3 cm, reaches slid <= 1 cm, falls, and the misses by
 //     reason (seeds 1-40 take ~7 s; DIAG_VERBOSE: each miss with the time from its first reach
 //     start to its first touchdown, "lead");
@@ -42,6 +44,12 @@ int envInt(const char* n, int d) {
   return v ? std::atoi(v) : d;
 }
 
+// DIAG_MODEL=palm: the crawler with a palm (models/icub_crawler_palm.lua) for Diag.Courses.
+const RobotModel& diagModel() {
+  const char* m = std::getenv("DIAG_MODEL");
+  return m && std::string(m) == "palm" ? palmModel() : model();
+}
+
 ControllerParams diagParams() {
   ControllerParams p = std::getenv("DIAG_DEFAULT") ? ControllerParams{} : courseParams();
   const char* s = std::getenv("DIAG_PARAMS");
@@ -76,12 +84,12 @@ TEST(Diag, Courses) {
   const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
   const ControllerParams p = diagParams();
   double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX);
+  const auto [leftY, rightY] = naturalTrack(&startX, diagModel());
   int reached = 0, total = 0, reaches = 0, slid1 = 0, falls = 0, slidOver = 0, skidMost = 0, skidAlone = 0;
   std::map<std::string, int> why;
   for (int seed = s0; seed <= s1; ++seed) {
     if (std::getenv("DIAG_ALLMARKS")) std::printf("SEED %d\n", seed);
-    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p);
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p, diagModel());
     for (const auto& m : r.marks) {
       const bool ok = m.reached && m.error_m && *m.error_m <= 0.03;
       if (std::getenv("DIAG_ALLMARKS"))
@@ -99,7 +107,7 @@ TEST(Diag, Courses) {
     }
     for (const auto& q : r.reaches) {
       if (std::getenv("DIAG_REACHES"))
-        std::printf("RR seed %d %s t %.2f slide %.4f shift %.4f slip %.4f skid %.4f losses %d gap %.4f\n", seed, q.mark.c_str(),
+        std::printf("RR seed %d %s t %.2f slide %.6f shift %.6f slip %.6f skid %.6f losses %d gap %.6f\n", seed, q.mark.c_str(),
                     q.t, q.max_slide, q.max_shift, q.max_slip, q.skid_before_stance, q.contact_losses, q.max_gap_lost);
       slid1 += q.max_slip <= 0.01, ++reaches;
       if (q.max_slip > 0.01)

@@ -4,6 +4,11 @@
 // into the generator; a reach's slide from touchdown until its arm's swing begins). The
 // course bar's share reached, no fall and heading are met and in the suite since the crab
 // step: Course.TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld (tests/test_course.cpp).
+//   why the centre cannot hold on this model: Course.APlantedHandsCentreMovesByItsSlipPlusItsRoll
+//     (the ball hand rolls 1.3 cm with the forearm's turn); on models/icub_crawler_palm.lua
+//     (palmModel(), the hand on a free wrist, its palm resisting the turn; not retuned):
+//     71 of 80 reached; 76 of 77 reaches slid <= 1 cm on the ground, 29 of 77 kept the centre
+//     within 1 cm until lift-off
 //   with the crab step (heading.crab_gain 2, engaged from the start), courseParams():
 //     79 of 80 reached; 75 of 79 reaches slid <= 1 cm on the ground, 0 of 79 kept the centre
 //     within 1 cm until lift-off (gated on the first reach: 76, 62 of 76, 2 of 76)
