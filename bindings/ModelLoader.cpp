@@ -510,6 +510,8 @@ void validateRobotModel(const RobotModel& m) {
     require(c.hand_mass > 0 && c.hand_mass < m.forearm.mass, w, "contact.hand_mass",
             "must be in (0, forearm.mass = " + std::to_string(m.forearm.mass) + ") with a palm, got " +
                 std::to_string(c.hand_mass));
+    require(c.tangential_stiffness > 0, w, "contact.palm_length",
+            "needs contact.tangential_stiffness > 0 (the palm's spring is the pad's tangential spring at the ball's rim)");
     require(m.forearm.com_fraction * m.forearm.mass > c.hand_mass, w, "contact.hand_mass",
             "leaves the forearm without its centre of mass: forearm.com_fraction x forearm.mass must exceed it");
   }

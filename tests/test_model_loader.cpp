@@ -377,6 +377,9 @@ TEST_F(ModelLoaderFiles, ABadBaseOrPalmIsNamed) {
                  "contact.hand_mass");
   expectContains(loadError(write("negpalm.lua", "return { base = 'basecopy', contact = { palm_length = -1 } }\n")),
                  "contact.palm_length");
+  expectContains(loadError(write("regularised.lua", "return { base = 'basecopy', contact = { palm_length = 0.06, hand_mass = 0.25, "
+                                                   "tangential_stiffness = 0 } }\n")),
+                 "needs contact.tangential_stiffness > 0");
   expectContains(loadError(write("typo.lua", "return { base = 'basecopy', contact = { palm_lenght = 0.06 } }\n")),
                  "palm_length");
 }

@@ -457,7 +457,6 @@ void CrawlerSystem::Impl::setPalmTurn(State& s, const PalmTurn& t) const {
 // The stretch after a step: it grows by h times the slip velocity at the step's end,
 // capped at the Coulomb force; written into the state the next step starts from.
 void CrawlerSystem::Impl::updateFrictionState(double h) {
-  const double dt = h;
   const ContactSpec& spec = model.contact;
   if (spec.tangential_stiffness <= 0) return;
   const State& s = getState();
@@ -486,11 +485,11 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
   for (int hi = 0; hi < 2; ++hi) {
     const SphereContact c = evalSphereContact(matter, s, sites[hi], spec, held[hi]);
     const PalmTorque p = evalPalmTorque(matter, s, sites[hi], spec, c, turn[hi]);
-    if (!c.touching || p.stiffness <= 0) {
+    if (!c.touching) {
       turn[hi] = Vec3(0);
       continue;
     }
-    turn[hi] += dt * p.turn_rate;
+    turn[hi] += h * p.turn_rate;
     const double cap = 0.5 * spec.palm_length * c.normal_force / p.stiffness, len = turn[hi].norm();
     if (len > cap) turn[hi] *= cap / len;
   }
