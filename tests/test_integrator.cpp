@@ -126,6 +126,46 @@ TEST(LinearlyImplicitEuler, DampedSpringMassFollowsTheKnownDiscreteSolution) {
   EXPECT_LT(ratio, 2.2);
 }
 
+// 2b. The same map through an angular row (ForceJacobians::calcAngularJacobianRow, the
+// palm's turn): a wheel on a pin about the ground's x axis, a torque -k theta - c omega
+// applied as a body torque and its derivatives along the row d^T J_w, d = x. It follows
+// the one-dof map with the moment of inertia in place of the mass, step for step.
+TEST(LinearlyImplicitEuler, TorsionalSpringThroughTheAngularRowFollowsTheDiscreteMap) {
+  const double I = 0.05, k = 12.5, c = 0.03, th0 = 0.2, h = 3e-3;
+  for (bool stiff : {false, true}) {
+    MultibodySystem system;
+    SimbodyMatterSubsystem matter(system);
+    GeneralForceSubsystem forces(system);
+    // The pin turns about z of its frames: the inboard one's z is the ground's x, the
+    // outboard one is the body's, so the turn is about the body's z (inertia I).
+    const Rotation zToX(Pi / 2, YAxis);
+    MobilizedBody::Pin wheel(matter.Ground(), Transform(zToX), Body::Rigid(MassProperties(1.0, Vec3(0), Inertia(0.2, 0.3, I))),
+                             Transform());
+    system.realizeTopology();
+    State s = system.getDefaultState();
+    wheel.setOneQ(s, MobilizerQIndex(0), th0);
+    std::vector<double> row;
+    LinearlyImplicitEuler euler(
+        system,
+        [&](const State& st, Vector&, Vector_<SpatialVec>& body, ForceJacobians& jac) {
+          const double th = wheel.getOneQ(st, MobilizerQIndex(0));
+          const double w = dot(wheel.getBodyAngularVelocity(st), Vec3(1, 0, 0));
+          wheel.applyBodyTorque(st, Vec3(-k * th - c * w, 0, 0), body);
+          jac.calcAngularJacobianRow(wheel.getMobilizedBodyIndex(), Vec3(1, 0, 0), row);
+          jac.addAlong(row, c, k);
+        },
+        h, stiff);
+    double th = th0, w = 0;
+    for (int n = 1; n <= 1000; ++n) {
+      euler.step(s, n * h);
+      discreteStep(I, k, c, h, stiff, th, w);
+      ASSERT_NEAR(wheel.getOneQ(s, MobilizerQIndex(0)), th, 1e-12) << "step " << n << (stiff ? " stiff" : "");
+      ASSERT_NEAR(wheel.getOneU(s, MobilizerUIndex(0)), w, 1e-11) << "step " << n << (stiff ? " stiff" : "");
+    }
+    EXPECT_LT(std::abs(th), 0.5 * th0);  // it did turn and decay
+  }
+}
+
 // 3. The point of the scheme: a damper with c h / m = 3 (past the explicit bound 2). The
 // explicit semi-Euler map at that step grows without bound (its spectral radius, computed
 // here, is > 1); the linearly implicit one follows its own map and decays.
