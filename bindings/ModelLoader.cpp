@@ -155,6 +155,7 @@ RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
   const fs::path urdfPath = fs::path(path).parent_path() / urdfField;
   if (!fs::exists(urdfPath)) root.fail("urdf", "names no file: " + urdfPath.string());
   spec->urdf = readUrdfFile(urdfPath.lexically_normal().string());
+  m.input_files.push_back(urdfPath.lexically_normal().string());
   const UrdfModel& u = spec->urdf;
 
   // Drive: crawler angle c -> URDF angle offset + sign c; the joint ranges are the URDF's.
@@ -376,6 +377,7 @@ std::string checkModelName(const std::string& model, const std::string& scenario
 RobotModel loadRobotModel(const std::string& path) {
   RobotModel m;
   m.source_file = path;
+  std::vector<std::string> inputs{path};
   try {
     LuaSandbox lua({16u << 20, 10'000'000});
     lua_State* L = lua.get();
@@ -404,11 +406,17 @@ RobotModel loadRobotModel(const std::string& path) {
       lua_insert(L, -3);  // merge, derived, base -> the function below its two arguments
       lua_insert(L, -2);  // merge, base, derived
       lua.protectedCall(2, 1, path);
+      inputs.push_back(basePath);
     } else {
       lua_pop(L, 1);
     }
     TableReader root(L, -1, path);
-    if (root.has("urdf")) return readUrdfOverlay(root, path);
+    if (root.has("urdf")) {
+      RobotModel u = readUrdfOverlay(root, path);
+      u.input_files.insert(u.input_files.begin(), inputs.begin(), inputs.end());
+      return u;
+    }
+    m.input_files = inputs;
     m.name = root.string("name", "unnamed");
     m.gravity = readGravity(root);
     {

@@ -240,6 +240,27 @@ TEST_F(ChangedSweep, IsNeverServedStale) {
   EXPECT_NE(manifest.find("\"000001.json\": \"" + point.substr(k + 8, 64) + "\""), std::string::npos) << manifest;
 }
 
+// A model that names a base (models/icub_crawler_palm.lua's kind): the base's file is an
+// input of the sweep too, so a changed base is never served the old model's points.
+TEST_F(ChangedSweep, AChangedBaseOfItsModelIsAChangedSweep) {
+  const std::string text = slurp(fs::path(CRAWLSIM_SOURCE_DIR) / "models" / "icub_crawler.lua");
+  writeFile(dir_ / "models" / "mybase.lua", text);
+  writeFile(dir_ / "models" / "mine.lua", "return { base = 'mybase', name = 'mine' }\n");
+  writeFile(dir_ / "base.lua",
+            "scenario{ name = 'base', duration = 10, seed = 1, model = '" + (dir_ / "models" / "mine.lua").string() + "' }\n");
+  const fs::path out = fresh("changed_model_base");
+  auto r = sweep(out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(slurp(out / "manifest.json").find("mybase.lua"), std::string::npos);
+  r = sweep(out);
+  EXPECT_NE(r.output.find("(2 already done, 0 run)"), std::string::npos) << r.output;
+  writeFile(dir_ / "models" / "mybase.lua", text + "-- v2\n");
+  r = sweep(out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("(0 already done, 2 run)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("changed: model_input_1"), std::string::npos) << r.output;
+}
+
 TEST_F(ChangedSweep, AShardOfAChangedSweepKeepsNoStaleRow) {
   const fs::path out = fresh("changed_shard");
   ASSERT_EQ(sweep(out).code, 0);

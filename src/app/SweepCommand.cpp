@@ -288,6 +288,10 @@ SweepInputs calcInputs(const std::string& sweepFile, const SweepSpec& spec, cons
   std::sort(libFiles.begin(), libFiles.end());
   for (const auto& f : libFiles) file("lib/" + fs::relative(f, lib).generic_string(), f);
   file("model", modelPath);
+  // The files the model reads besides its own (its base, its URDF): a change in one is a
+  // change of the model.
+  const RobotModel robot = loadRobotModel(modelPath);
+  for (std::size_t i = 1; i < robot.input_files.size(); ++i) file("model_input_" + std::to_string(i), robot.input_files[i]);
   value("crawlsim", CRAWLSIM_VERSION);
   value("simbody", CRAWLSIM_SIMBODY_BUILD);
   const std::string exe = sha256File("/proc/self/exe");

@@ -65,6 +65,9 @@ struct TorsoSpec {
 struct RobotModel {
   std::string name;
   std::string source_file;
+  // Every file it was read from: the model file, then the model it names as `base`, the
+  // URDF it overlays (a sweep keys its results by their contents).
+  std::vector<std::string> input_files;
   double gravity = 0;  // m/s^2, along -z of the ground frame: the model file's world
   TorsoSpec torso;
   SegmentSpec upper_arm, forearm, thigh, shank;
