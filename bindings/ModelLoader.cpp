@@ -344,6 +344,36 @@ RobotModel readUrdfOverlay(TableReader& root, const std::string& path) {
   return m;
 }
 
+// A model that changes another: its `base` names a model file beside it, whose table its
+// own fields replace (tables field by field). One level only. With the model's table on top
+// of the stack, leaves the merged table there and returns the base's path (none without a
+// base).
+std::optional<std::string> mergeBase(LuaSandbox& lua, const std::string& path) {
+  lua_State* L = lua.get();
+  lua_getfield(L, -1, "base");
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return std::nullopt;
+  }
+  if (lua_type(L, -1) != LUA_TSTRING) throw ModelError(path + ": field 'base' must be a model name (a string)");
+  const std::string baseName = lua_tostring(L, -1);
+  const std::string basePath = (std::filesystem::path(path).parent_path() / (baseName + ".lua")).string();
+  lua_pop(L, 1);
+  if (!std::filesystem::exists(basePath)) throw ModelError(path + ": field 'base': no model file " + basePath);
+  if (lua.runFile(basePath, 1) != 1 || !lua_istable(L, -1)) throw ModelError(basePath + ": a model file must return a table");
+  lua_getfield(L, -1, "base");
+  if (!lua_isnil(L, -1)) throw ModelError(path + ": field 'base': " + basePath + " has a base of its own (one level only)");
+  lua_pop(L, 1);
+  lua.runString("return function(dst, src) local function merge(d, s) for k, v in pairs(s) do "
+                "if type(v) == 'table' and type(d[k]) == 'table' then merge(d[k], v) else d[k] = v end end end "
+                "merge(dst, src); dst.base = nil; return dst end",
+                "model base merge", 1);
+  lua_insert(L, -3);  // merge, derived, base -> the function below its two arguments
+  lua_insert(L, -2);  // merge, base, derived
+  lua.protectedCall(2, 1, path);
+  return basePath;
+}
+
 }  // namespace
 
 std::vector<std::string> listModelNames(const std::string& scenario_file) {
@@ -384,32 +414,7 @@ RobotModel loadRobotModel(const std::string& path) {
     int n = lua.runFile(path, 1);
     if (n != 1 || !lua_istable(L, -1))
       throw ModelError(path + ": a model file must return a table");
-    lua_getfield(L, -1, "base");
-    if (!lua_isnil(L, -1)) {
-      // A model that changes another: `base` names a model file beside this one, whose
-      // table this one's fields replace (tables field by field). One level only.
-      if (lua_type(L, -1) != LUA_TSTRING) throw ModelError(path + ": field 'base' must be a model name (a string)");
-      const std::string baseName = lua_tostring(L, -1);
-      const std::string basePath = (std::filesystem::path(path).parent_path() / (baseName + ".lua")).string();
-      lua_pop(L, 1);
-      if (!std::filesystem::exists(basePath))
-        throw ModelError(path + ": field 'base': no model file " + basePath);
-      if (lua.runFile(basePath, 1) != 1 || !lua_istable(L, -1))
-        throw ModelError(basePath + ": a model file must return a table");
-      lua_getfield(L, -1, "base");
-      if (!lua_isnil(L, -1)) throw ModelError(path + ": field 'base': " + basePath + " has a base of its own (one level only)");
-      lua_pop(L, 1);
-      lua.runString("return function(dst, src) local function merge(d, s) for k, v in pairs(s) do "
-                    "if type(v) == 'table' and type(d[k]) == 'table' then merge(d[k], v) else d[k] = v end end end "
-                    "merge(dst, src); dst.base = nil; return dst end",
-                    "model base merge", 1);
-      lua_insert(L, -3);  // merge, derived, base -> the function below its two arguments
-      lua_insert(L, -2);  // merge, base, derived
-      lua.protectedCall(2, 1, path);
-      inputs.push_back(basePath);
-    } else {
-      lua_pop(L, 1);
-    }
+    if (const std::optional<std::string> basePath = mergeBase(lua, path)) inputs.push_back(*basePath);
     TableReader root(L, -1, path);
     if (root.has("urdf")) {
       RobotModel u = readUrdfOverlay(root, path);

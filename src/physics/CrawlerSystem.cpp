@@ -378,9 +378,11 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
   const ContactSpec& spec = model.contact;
   const Stretch& stretch = getStretch(s);
   std::vector<double> row;
+  std::array<SphereContact, 2> hands;  // the hands' contacts, for the palms below
   for (int i = 0; i < kNumContactSites; ++i) {
     const SphereSite& site = sites[i];
     SphereContact c = evalSphereContact(matter, s, site, spec, stretch[i]);
+    if (i < 2) hands[i] = c;  // LeftHand, RightHand come first
     if (!c.touching) continue;
     const MobilizedBody& mb = matter.getMobilizedBody(site.body);
     const Vec3 stationOnBody = mb.getBodyTransform(s).shiftBaseStationToFrame(c.point);
@@ -405,7 +407,7 @@ void CrawlerSystem::Impl::calcForces(const State& s, Vector& mobility, Vector_<S
   const PalmTurn& turn = getPalmTurn(s);
   for (int h = 0; h < 2; ++h) {
     const SphereSite& site = sites[h];
-    const SphereContact c = evalSphereContact(matter, s, site, spec, stretch[h]);
+    const SphereContact& c = hands[h];
     const PalmTorque p = evalPalmTorque(matter, s, site, spec, c, turn[h]);
     if (!c.touching) continue;
     const MobilizedBody& mb = matter.getMobilizedBody(site.body);
@@ -462,8 +464,10 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
   const State& s = getState();
   system.realize(s, Stage::Velocity);
   Stretch stretch = getStretch(s);
+  std::array<SphereContact, 2> hands;  // the hands' contacts at the step's end, for the palms below
   for (int i = 0; i < kNumContactSites; ++i) {
     SphereContact c = evalSphereContact(matter, s, sites[i], spec, stretch[i]);
+    if (i < 2) hands[i] = c;
     if (!c.touching) {
       stretch[i] = Vec3(0);
       continue;
@@ -481,9 +485,8 @@ void CrawlerSystem::Impl::updateFrictionState(double h) {
   // The palms' turn, the same way: it grows by h times the hand's turn rate, capped where
   // its spring reaches the palm's torque limit; zero off the ground.
   PalmTurn turn = getPalmTurn(s);
-  const Stretch& held = getStretch(s);
   for (int hi = 0; hi < 2; ++hi) {
-    const SphereContact c = evalSphereContact(matter, s, sites[hi], spec, held[hi]);
+    const SphereContact& c = hands[hi];
     const PalmTorque p = evalPalmTorque(matter, s, sites[hi], spec, c, turn[hi]);
     if (!c.touching) {
       turn[hi] = Vec3(0);
