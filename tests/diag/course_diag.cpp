@@ -193,9 +193,9 @@ TEST(Diag, SkidTrace) {
     if (s.time < tw) continue;
     const auto& c = s.contact[h];
     const bool st = Cpg::inStance(sim.controller().getCpgState()[index(armOf(static_cast<Hand>(h)))]);
-    std::printf("t %.3f touch %d st %d fn %6.1f slip %+.3f %+.3f hand %.3f %.3f %.3f qd fl %+.2f ab %+.2f el %+.2f torso_vx %+.3f\n", s.time,
+    std::printf("t %.3f touch %d st %d fn %6.1f slip %+.3f %+.3f hand %.3f %.3f %.3f qd fl %+.2f ab %+.2f el %+.2f torso_vx %+.3f q el %.3f tgt %.3f fl %.3f tgt %.3f\n", s.time,
                 c.touching, st, c.normal_force, c.slip_velocity.x(), c.slip_velocity.y(), s.hand_position[h].x(), s.hand_position[h].y(),
-                s.hand_position[h].z(), s.qdot[fl], s.qdot[ab], s.qdot[el], s.torso_velocity.x());
+                s.hand_position[h].z(), s.qdot[fl], s.qdot[ab], s.qdot[el], s.torso_velocity.x(), s.q[el], sim.controller().getCommand().target[el], s.q[fl], sim.controller().getCommand().target[fl]);
   }
 }
 
