@@ -49,6 +49,10 @@ struct Reach {
   // m, max_slide over the first kLanding after touchdown (-1: the hand left earlier): the
   // landing's share of the slide.
   double landing_shift = -1;
+  // m, the contact's stuck patch (its point less the friction spring's stretch) from where it
+  // was at touchdown, at the steps the hand touches: how far the contact moved on the ground,
+  // sliding or rolling, without the pad's elastic give (max_shift has that too).
+  double max_patch = 0;
   int contact_losses = 0;  // times the contact broke while the hand stayed within kLiftOff of the ground
   double max_gap_lost = 0;  // m, largest height above the ground reached while contact was broken
 };
@@ -77,7 +81,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
   for (const auto& m : marks) sim.controller().decision().addMark(m);
   CourseRun r;
   std::array<bool, 2> tracking{};
-  std::array<Eigen::Vector2d, 2> start{}, slip{};
+  std::array<Eigen::Vector2d, 2> start{}, slip{}, patch{};
   std::array<int, 2> slot{};
   std::array<bool, 2> in_stance{}, was_touching{};  // the hand's arm has entered stance since its touchdown
   const long n = std::lround(seconds / sim.getStepSize());
@@ -90,6 +94,7 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       tracking[h] = true;
       in_stance[h] = false;
       start[h] = s.hand_position[h].head<2>();
+      patch[h] = (s.contact[h].point - s.contact[h].stretch).head<2>();
       slip[h].setZero();
       slot[h] = static_cast<int>(r.reaches.size());
       Reach reach;
@@ -122,6 +127,8 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       reach.max_slip = std::max(reach.max_slip, slip[h].norm());
       if (!in_stance[h]) reach.skid_before_stance = slip[h].norm();
       if (s.contact[h].touching) reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
+      if (s.contact[h].touching)
+        reach.max_patch = std::max(reach.max_patch, ((s.contact[h].point - s.contact[h].stretch).head<2>() - patch[h]).norm());
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.y.push_back(s.torso_position.y()), r.yaw.push_back(yawOf(s));
   }

@@ -137,6 +137,62 @@ TEST(Physics, StaticSupportCarriesTheWeight) {
     EXPECT_TRUE(s.contact[index(site)].touching) << kContactSiteNames[index(site)];
 }
 
+// The stick-slip friction's stretch, as the sensors read it (ContactReading::stretch): the
+// spring on the material point's travel since touchdown, capped at the Coulomb force. After
+// each step, for a hand that touched before and after it: |stretch| <= mu fn / k, and while
+// under that cap the stretch grew by exactly h times the step-end slip velocity; at the cap
+// it points the same way and the patch (point - stretch) follows. The arms' shoulders are
+// swung +-0.5 rad at 1.5 Hz from rest so that the hands both stick and slide.
+TEST(Physics, FrictionStretchIsTheSlipSinceTouchdownCappedAtTheCoulombForce) {
+  const RobotModel model = defaultModel();
+  CrawlerSystem sys(model, PhysicsOptions{});
+  sys.initialize();
+  const double h = sys.getOptions().step, k = model.contact.tangential_stiffness;
+  ASSERT_GT(k, 0);
+  JointCommand cmd = sys.getInitialCommand();
+  RobotSensors before, after;
+  sys.readSensors(before);
+  int stuck = 0, capped = 0;
+  const int n = static_cast<int>(std::lround(3.0 / h));
+  for (int step = 0; step < n; ++step) {
+    const double t = step * h;
+    for (Limb arm : {Limb::LeftArm, Limb::RightArm}) {
+      const int f = jointIndex(arm, LimbJoint::Flex);
+      const double w = 2 * M_PI * 1.5, on = t > 1.0 ? 1.0 : 0.0;
+      cmd.target[f] = model.joints[f].posture + on * 0.5 * std::sin(w * (t - 1.0));
+      cmd.target_rate[f] = on * 0.5 * w * std::cos(w * (t - 1.0));
+    }
+    sys.setCommand(cmd);
+    sys.step();
+    sys.readSensors(after);
+    for (int hi = 0; hi < 2; ++hi) {
+      const ContactReading &c0 = before.contact[hi], &c1 = after.contact[hi];
+      if (!c1.touching) {
+        EXPECT_EQ(c1.stretch.norm(), 0.0) << "hand " << hi << " off the ground at t " << after.time;
+        continue;
+      }
+      const double cap = model.contact.friction * c1.normal_force / k;
+      ASSERT_LE(c1.stretch.norm(), cap * (1 + 1e-12) + 1e-15) << "hand " << hi << " at t " << after.time;
+      if (!c0.touching) continue;
+      const Eigen::Vector3d grown = c0.stretch + h * c1.slip_velocity;
+      if (grown.norm() <= cap) {
+        ++stuck;
+        EXPECT_LT((c1.stretch - grown).norm(), 1e-14) << "hand " << hi << " sticking at t " << after.time;
+      } else if (cap == 0) {  // touching but not pressing (separating): no spring force, no stretch
+        EXPECT_EQ(c1.stretch.norm(), 0.0) << "hand " << hi << " at t " << after.time;
+      } else {
+        ++capped;
+        EXPECT_NEAR(c1.stretch.norm(), cap, 1e-14) << "hand " << hi << " sliding at t " << after.time;
+        EXPECT_LT((c1.stretch.normalized() - grown.normalized()).norm(), 1e-12) << "hand " << hi << " at t " << after.time;
+      }
+    }
+    before = after;
+  }
+  std::printf("hand steps: %d sticking, %d at the Coulomb cap\n", stuck, capped);
+  EXPECT_GT(stuck, 100);   // both branches exercised
+  EXPECT_GT(capped, 10);
+}
+
 // The gravity applied is the model's: the same robot in a model world of half the gravity
 // rests on the ground with half the weight.
 TEST(Physics, GravityIsTheModels) {

@@ -17,6 +17,9 @@ struct ContactReading {
   // rolls without slipping, so its integral over a stance is how far the hand slid, apart
   // from how far it rolled.
   Eigen::Vector3d slip_velocity = Eigen::Vector3d::Zero();
+  // m, ground x, y: the stick-slip friction spring's stretch, the material point's travel
+  // from where the contact holds (point - stretch: the stuck patch; zero without the spring).
+  Eigen::Vector3d stretch = Eigen::Vector3d::Zero();
 };
 
 struct RobotSensors {

@@ -675,6 +675,7 @@ void CrawlerSystem::readSensors(RobotSensors& out) const {
     r.normal_force = c.normal_force;
     r.point = {c.point[0], c.point[1], 0};
     r.slip_velocity = {c.slip_velocity[0], c.slip_velocity[1], 0};
+    if (c.touching) r.stretch = {stretch[i][0], stretch[i][1], 0};
   }
   for (int h = 0; h < 2; ++h) {
     const auto& site = I.sites[h];  // LeftHand, RightHand come first

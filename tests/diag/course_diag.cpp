@@ -120,8 +120,9 @@ TEST(Diag, Courses) {
     }
     for (const auto& q : r.reaches) {
       if (std::getenv("DIAG_REACHES"))
-        std::printf("RR seed %d %s t %.2f slide %.6f shift %.6f slip %.6f skid %.6f losses %d gap %.6f land %.6f\n", seed, q.mark.c_str(),
-                    q.t, q.max_slide, q.max_shift, q.max_slip, q.skid_before_stance, q.contact_losses, q.max_gap_lost, q.landing_shift);
+        std::printf("RR seed %d %s t %.2f slide %.6f shift %.6f slip %.6f skid %.6f losses %d gap %.6f land %.6f patch %.6f\n", seed, q.mark.c_str(),
+                    q.t, q.max_slide, q.max_shift, q.max_slip, q.skid_before_stance, q.contact_losses, q.max_gap_lost, q.landing_shift,
+                    q.max_patch);
       slid1 += q.max_slip <= 0.01, ++reaches;
       if (q.max_slip > 0.01)
         ++slidOver, skidMost += q.skid_before_stance > 0.5 * q.max_slip, skidAlone += q.skid_before_stance > 0.01;

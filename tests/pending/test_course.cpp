@@ -50,7 +50,7 @@ using namespace course;
 TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   double startX = 0;
   const auto [leftY, rightY] = naturalTrack(&startX);
-  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0, landed = 0;
+  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0, landed = 0, patched = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
     int ok = 0;
@@ -59,7 +59,8 @@ TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
     reached += ok, total += static_cast<int>(r.marks.size());
     for (const auto& reach : r.reaches)
       held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0, shifted += reach.max_shift > 0.01 ? 1 : 0,
-      skidded += reach.skid_before_stance > 0.01 ? 1 : 0, landed += reach.landing_shift > 0.01 ? 1 : 0;
+      skidded += reach.skid_before_stance > 0.01 ? 1 : 0, landed += reach.landing_shift > 0.01 ? 1 : 0,
+      patched += reach.max_patch > 0.01 ? 1 : 0;
     reaches += static_cast<int>(r.reaches.size());
     EXPECT_FALSE(r.fell) << "seed " << seed;
     // The course runs along +x: the heading at the end within 15 deg of it.
@@ -77,6 +78,9 @@ TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   // ... and the part within the landing's transient (kLanding after touchdown).
   std::printf("[ measured ] %d of %d reaches moved their centre more than 1 cm within %.0f ms of touchdown\n", landed, reaches,
               1000 * kLanding);
+  // ... and how many moved their contact's stuck patch (sliding or rolling, without the pad's
+  // elastic give) more than 1 cm.
+  std::printf("[ measured ] %d of %d reaches moved their contact patch more than 1 cm\n", patched, reaches);
   EXPECT_GE(reached, 0.9 * total);
   ASSERT_GT(reaches, 0);
   EXPECT_GE(held, 0.95 * reaches);
