@@ -4,6 +4,9 @@
 // into the generator; a reach's slide from touchdown until its arm's swing begins). The
 // course bar's share reached, no fall and heading are met and in the suite since the crab
 // step: Course.TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld (tests/test_course.cpp).
+//   this revision (fd7f004 and after), with the contact patch's travel (Reach::max_patch):
+//     79 of 80 reached, 0 of 79 centres and 7 of 79 patches within 1 cm (the patch rolls);
+//     CRAWLSIM_PENDING_PALM=1: 73 of 80 reached, 60 of 80 centres, 73 of 80 patches
 //   why the centre cannot hold on this model: Course.APlantedHandsCentreMovesByItsSlipPlusItsRoll
 //     (the ball hand rolls 1.3 cm with the forearm's turn); on models/icub_crawler_palm.lua
 //     (palmModel(), the hand on a free wrist, its palm resisting the turn; not retuned):
@@ -37,6 +40,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "../CourseRun.h"
@@ -49,10 +53,16 @@ using namespace course;
 
 TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX);
+  // CRAWLSIM_PENDING_PALM=1: on the palm configuration instead (models/icub_crawler_palm.lua,
+  // a 1 ms step, decision.hover_hold 5 N; README "A hover hold, and the step, for the palm").
+  const bool palm = std::getenv("CRAWLSIM_PENDING_PALM") != nullptr;
+  const auto [leftY, rightY] = palm ? naturalTrack(&startX, palmModel()) : naturalTrack(&startX);
+  ControllerParams params = courseParams();
+  PhysicsOptions physics;
+  if (palm) params.decision.hover_hold = 5, physics.step = 0.001;
   int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0, landed = 0, patched = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
-    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, courseParams());
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, params, palm ? palmModel() : model(), physics);
     int ok = 0;
     for (const auto& m : r.marks)
       if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
