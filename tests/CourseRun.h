@@ -126,9 +126,10 @@ inline CourseRun run(const std::vector<Mark>& marks, double seconds, const Contr
       if (s.contact[h].touching) slip[h] += sim.getStepSize() * s.contact[h].slip_velocity.head<2>();
       reach.max_slip = std::max(reach.max_slip, slip[h].norm());
       if (!in_stance[h]) reach.skid_before_stance = slip[h].norm();
-      if (s.contact[h].touching) reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
-      if (s.contact[h].touching)
+      if (s.contact[h].touching) {
+        reach.max_shift = std::max(reach.max_shift, (s.hand_position[h].head<2>() - start[h]).norm());
         reach.max_patch = std::max(reach.max_patch, ((s.contact[h].point - s.contact[h].stretch).head<2>() - patch[h]).norm());
+      }
     }
     r.t.push_back(s.time), r.x.push_back(s.torso_position.x()), r.y.push_back(s.torso_position.y()), r.yaw.push_back(yawOf(s));
   }

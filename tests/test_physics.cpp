@@ -140,8 +140,8 @@ TEST(Physics, StaticSupportCarriesTheWeight) {
 // The stick-slip friction's stretch, as the sensors read it (ContactReading::stretch): the
 // spring on the material point's travel since touchdown, capped at the Coulomb force. After
 // each step, for a hand that touched before and after it: |stretch| <= mu fn / k, and while
-// under that cap the stretch grew by exactly h times the step-end slip velocity; at the cap
-// it points the same way and the patch (point - stretch) follows. The arms' shoulders are
+// under that cap the stretch grew by exactly h times the step-end slip velocity; past it the
+// stretch has the cap's length in the grown stretch's direction. The arms' shoulders are
 // swung +-0.5 rad at 1.5 Hz from rest so that the hands both stick and slide.
 TEST(Physics, FrictionStretchIsTheSlipSinceTouchdownCappedAtTheCoulombForce) {
   const RobotModel model = defaultModel();

@@ -7,6 +7,7 @@
 
 #include "model/Limb.h"
 #include "model/RobotModel.h"
+#include "model/RobotSensors.h"
 
 namespace crawlsim {
 
@@ -31,6 +32,12 @@ struct ArmIkResult {
 };
 
 ArmGeometry calcArmGeometry(const RobotModel& model, Hand hand);
+
+// The hand's arm as its joint angles are measured now.
+inline ArmAngles getMeasuredArmAngles(const RobotSensors& s, Hand hand) {
+  const Limb arm = armOf(hand);
+  return {s.q[jointIndex(arm, LimbJoint::Flex)], s.q[jointIndex(arm, LimbJoint::Abd)], s.q[jointIndex(arm, LimbJoint::Distal)]};
+}
 
 // Hand contact centre in the torso frame.
 Eigen::Vector3d calcArmForwardKinematics(const ArmGeometry& arm, const ArmAngles& q);

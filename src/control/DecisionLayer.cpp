@@ -425,9 +425,7 @@ void DecisionLayer::updateAnchorGoal(const Context& ctx, Hand h) {
   // From the measured angles, the nearest posture inside the joint ranges: an exact IK
   // that fails (abduction < 0 for a hand planted inward) must not leave a stale goal, which
   // let the rhythmic part drag the hand.
-  const Limb limb = armOf(h);
-  const ArmAngles q0{s.q[jointIndex(limb, LimbJoint::Flex)], s.q[jointIndex(limb, LimbJoint::Abd)],
-                     s.q[jointIndex(limb, LimbJoint::Distal)]};
+  const ArmAngles q0 = getMeasuredArmAngles(s, h);
   Eigen::Matrix3d R = s.torso_rotation;
   Eigen::Vector3d p = s.torso_position;
   if (p_->decision.anchor_nominal) {

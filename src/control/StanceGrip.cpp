@@ -59,12 +59,7 @@ void StanceGrip::updateHover(double threshold, const RobotSensors& sensors, Hand
   if (exact.reachable) {
     g.hold = exact.angles;
   } else {
-    const Limb arm = armOf(hand);
-    ArmAngles q0;
-    q0.flex = sensors.q[jointIndex(arm, LimbJoint::Flex)];
-    q0.abd = sensors.q[jointIndex(arm, LimbJoint::Abd)];
-    q0.elbow = sensors.q[jointIndex(arm, LimbJoint::Distal)];
-    g.hold = solveArmIkNearest(arms_[hi], target, q0);
+    g.hold = solveArmIkNearest(arms_[hi], target, getMeasuredArmAngles(sensors, hand));
   }
   g.hovering = true;
 }
