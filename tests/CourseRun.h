@@ -25,6 +25,12 @@ inline const RobotModel& palmModel() {
   return m;
 }
 
+// The palm crawler with a firm stick-slip spring (models/icub_crawler_palm_firm.lua).
+inline const RobotModel& palmFirmModel() {
+  static const RobotModel m = loadRobotModel(CRAWLSIM_MODEL_DIR "/icub_crawler_palm_firm.lua");
+  return m;
+}
+
 inline double yawOf(const RobotSensors& s) { return std::atan2(s.torso_rotation(1, 0), s.torso_rotation(0, 0)); }
 
 constexpr double kLiftOff = 0.005;  // m above the ground

@@ -54,13 +54,23 @@ Mark singleMark() {
 TEST(Controller, NoMarkTargetIsPurelyRhythmic) {
   ControllerParams params;
   params.planner.enabled = 1;  // switched on, the step planner must still be idle without marks
-  Simulation sim(defaultModel(), &params, PhysicsOptions{});
+  // and so must the hands' holds and the swing on unloading (they act on hands on a mark):
+  // the rhythm itself is the one of a run with them off, bit for bit.
+  params.decision.hover_hold = 5;
+  params.decision.swing_on_unload = true;
+  ControllerParams plainParams;
+  Simulation sim(defaultModel(), &params, PhysicsOptions{}), plain(defaultModel(), &plainParams, PhysicsOptions{});
   sim.initialize();
+  plain.initialize();
   const long n = stepsFor(sim, 3.0);
-  long mismatches = 0, nonzero = 0;
+  long mismatches = 0, nonzero = 0, offPlain = 0;
   for (long k = 0; k <= n; ++k) {
-    if (k > 0) sim.step();
+    if (k > 0) sim.step(), plain.step();
     const Controller& c = sim.controller();
+    for (int j = 0; j < kNumJoints; ++j)
+      if (bits(c.getCommand().target[j]) != bits(plain.controller().getCommand().target[j]) && offPlain++ < 5)
+        ADD_FAILURE() << "t=" << sim.getTime() << " " << kJointNames[j] << ": target " << c.getCommand().target[j]
+                      << " != the plain run's " << plain.controller().getCommand().target[j];
     for (int j = 0; j < kNumJoints; ++j) {
       if (bits(c.getCommand().target[j]) != bits(c.calcRhythmicTarget(j))) {
         if (mismatches++ < 5)
@@ -79,6 +89,7 @@ TEST(Controller, NoMarkTargetIsPurelyRhythmic) {
   }
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(nonzero, 0);
+  EXPECT_EQ(offPlain, 0);
   EXPECT_NEAR(sim.getTime(), 3.0, 1e-9);
   // It did crawl (the test is not vacuous): the rhythmic targets moved.
   EXPECT_GT(sim.getSensors().torso_position.x(), 0.2);

@@ -439,5 +439,59 @@ TEST(Course, AMarkPlannedForALaterLandingWaitsForIt) {
   EXPECT_GT(acceptedNext, 0);
 }
 
+// decision.swing_on_unload: a hand whose mark is reached and whose load has gone (the hover
+// hold's below decision.hover_hold) in its stance's second half does not hover there while
+// the body moves on: its arm is in swing at the next step. Firm palm, 1 ms step, a seeded
+// course's first 12 s. Off, the same hands hover there for many steps (the late-stance
+// slides start there, README "A swing on unloading").
+struct UnloadRun {
+  long hover_steps = 0;      // steps ending with a reached hand hovering in its stance's second half
+  long repeated = 0;         // ... that had also ended so the step before
+  int swings = 0;            // swings that began right after such a step
+  int reached = 0;
+};
+UnloadRun runUnloading(bool on) {
+  ControllerParams params = courseParams();
+  params.decision.hover_hold = 2;
+  params.decision.swing_on_unload = on;
+  PhysicsOptions physics;
+  physics.step = 0.001;
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX, palmFirmModel());
+  Simulation sim(palmFirmModel(), &params, physics);
+  sim.initialize();
+  for (const auto& m : layCourse(1, startX, leftY, rightY)) sim.controller().decision().addMark(m);
+  UnloadRun r;
+  std::array<bool, 2> was{};
+  const long n = std::lround(12.0 / sim.getStepSize());
+  for (long k = 0; k < n; ++k) {
+    sim.step();
+    const Controller& c = sim.controller();
+    for (int h = 0; h < 2; ++h) {
+      const Hand hand = static_cast<Hand>(h);
+      const OscillatorState& o = c.getCpgState()[index(armOf(hand))];
+      if (was[h] && !Cpg::inStance(o)) ++r.swings;
+      const bool now = c.grip().isHovering(hand) && c.decision().getTask(hand).phase == DecisionLayer::TaskPhase::Idle &&
+                       Cpg::inStance(o) && o.x > 0;
+      r.hover_steps += now, r.repeated += now && was[h];
+      was[h] = now;
+    }
+  }
+  for (const auto& m : sim.controller().decision().marks()) r.reached += m.reached;
+  return r;
+}
+
+TEST(Course, AReachedHandThatUnloadsLateInItsStanceSwingsInsteadOfHovering) {
+  const UnloadRun on = runUnloading(true), off = runUnloading(false);
+  std::printf("[ measured ] on: %ld hovering steps, %ld repeated, %d swings begun from them, %d reached; off: %ld steps, "
+              "%ld repeated, %d swings, %d reached\n",
+              on.hover_steps, on.repeated, on.swings, on.reached, off.hover_steps, off.repeated, off.swings, off.reached);
+  EXPECT_GT(on.reached, 0);
+  EXPECT_GT(on.hover_steps, 0);  // it happened
+  EXPECT_EQ(on.repeated, 0);     // and never lasted past a step
+  EXPECT_EQ(on.swings, on.hover_steps);
+  EXPECT_GT(off.repeated, 0);    // off, hands hover there past a step (not a vacuous pass)
+}
+
 }  // namespace
 }  // namespace crawlsim

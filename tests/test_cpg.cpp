@@ -467,3 +467,48 @@ TEST(Cpg, StanceOnsetPredictorIsPredictStanceOnsetBitForBit) {
 
 }  // namespace
 }  // namespace crawlsim
+
+// (h) Cpg::startSwing (decision.swing_on_unload's sensory feedback): an oscillator in its
+// stance's second half goes to its swing onset with x kept (the arm's flexion target,
+// posture - arm_scale x, does not jump) and y just below 0; anywhere else it is untouched.
+// From there eqs. 1-4 bring the gait back: the four limbs locked in the trot again within
+// three cycles of the reset, the left arm's amplitude that of an undisturbed copy within 1 %.
+TEST(Cpg, StartSwingMovesALateStanceOscillatorToItsSwingOnsetAndTheTrotRecovers) {
+  const CpgParams p;
+  Cpg cpg(&p);
+  CpgState s = Cpg::trotStart(p);
+  integrate(cpg, s, 0, 4.0);  // on the limit cycle
+  const int la = index(Limb::LeftArm);
+  // Elsewhere than the stance's second half: untouched, bit for bit.
+  for (const OscillatorState o0 : {OscillatorState{-0.1, 0.2}, OscillatorState{0.1, -0.2}, OscillatorState{-0.1, -0.2},
+                                   OscillatorState{0.0, 0.2}, OscillatorState{0.1, 0.0}}) {
+    OscillatorState o = o0;
+    EXPECT_FALSE(Cpg::startSwing(o)) << o0.x << " " << o0.y;
+    EXPECT_EQ(std::memcmp(&o, &o0, sizeof o), 0) << o0.x << " " << o0.y;
+  }
+  double t = 4.0;
+  while (!(s[la].y > 0 && s[la].x > 0.5 * p.mu)) cpg.step(s, kH), t += kH;  // late in the left arm's stance
+  CpgState undisturbed = s;
+  const double x0 = s[la].x;
+  ASSERT_TRUE(Cpg::startSwing(s[la]));
+  EXPECT_EQ(s[la].x, x0);
+  EXPECT_LT(s[la].y, 0.0);
+  EXPECT_GT(s[la].y, -1e-6);
+  EXPECT_FALSE(Cpg::inStance(s[la]));
+  OscillatorState again = s[la];
+  EXPECT_FALSE(Cpg::startSwing(again));  // already in swing
+  const double T = trotPeriod(p);
+  Crossings c;
+  integrate(cpg, s, t, 10.0, &c);
+  integrate(cpg, undisturbed, t, 10.0);
+  const Lags l = lagsAt(c, t + 3 * T);
+  std::printf("[ measured ] 3 cycles after the reset: contra arms %.3f legs %.3f, diag %+.3f %+.3f\n", l.contra_arms,
+              l.contra_legs, l.diag_la_rl, l.diag_ra_ll);
+  EXPECT_TRUE(locked(l));
+  double amp = 0, ampUndisturbed = 0;
+  for (int k = 0; k < static_cast<int>(T / kH); ++k) {
+    cpg.step(s, kH), cpg.step(undisturbed, kH);
+    amp = std::max(amp, std::abs(s[la].x)), ampUndisturbed = std::max(ampUndisturbed, std::abs(undisturbed[la].x));
+  }
+  EXPECT_NEAR(amp / ampUndisturbed, 1.0, 0.01);
+}

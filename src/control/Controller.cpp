@@ -134,6 +134,11 @@ void Controller::refreshCpgParams() {
 void Controller::advance(double h, const RobotSensors& sensors) {
   refreshCpgParams();
   cpg_.step(cpg_state_, h);
+  if (params_->decision.swing_on_unload)
+    for (Hand hand : {Hand::Left, Hand::Right})
+      // Hovering: gripped, its load below decision.hover_hold; idle: its mark's task is over.
+      if (grip_.isHovering(hand) && decision_.getTask(hand).phase == DecisionLayer::TaskPhase::Idle)
+        Cpg::startSwing(cpg_state_[index(armOf(hand))]);
   for (int hi = 0; hi < 2; ++hi) {
     const ArmGoal& goal = decision_.getGoal(static_cast<Hand>(hi));
     const double g[3] = {goal.flex, goal.abd, goal.elbow};

@@ -46,6 +46,7 @@ class Controller {
   const CourseGuide& guide() const { return guide_; }
   const CrabControl& crab() const { return crab_; }
   const StepPlanner& planner() const { return planner_; }
+  const StanceGrip& grip() const { return grip_; }
   StepPlanner& updPlanner() { return planner_; }
   DecisionLayer& decision() { return decision_; }
   const DecisionLayer& decision() const { return decision_; }

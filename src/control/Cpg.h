@@ -31,6 +31,14 @@ class Cpg {
   // Geometric phase in [0, 1): 0 = stance onset (y crosses 0 upward), 0.5 = swing onset.
   double calcPhase(const CpgState& s, Limb i) const;
   static bool inStance(const OscillatorState& o) { return o.y > 0; }
+  // Sensory feedback (decision.swing_on_unload): an oscillator in its stance's second half
+  // (y > 0, x > 0) is moved to its swing onset, y just below 0 and x kept, from where eqs.
+  // 1-2 carry it on (inside the limit cycle, which it rejoins). False, untouched, elsewhere.
+  static bool startSwing(OscillatorState& o) {
+    if (!(o.y > 0 && o.x > 0)) return false;
+    o.y = -1e-9;
+    return true;
+  }
 
   // Integrates a copy forward until limb i next starts stance; returns x at that moment
   // (the rhythmic value the discrete goal is corrected by) and the time until it.

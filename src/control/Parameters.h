@@ -99,6 +99,14 @@ struct DecisionParams {
   // of 400 marks reached (355). Off by default: on the ball hand at 3 ms, 17 of 386 (5 off)
   // and 380 of 400 reached (383); its centre moves by its roll.
   double hover_hold = 0;
+  // Sensory feedback into the rhythm (the paper's section VI: "sensory feedback may be added
+  // easily to the motor primitives"): a gripped hand whose mark is reached and whose load is
+  // gone (below hover_hold: it acts only with the hover hold on) in the second half of its
+  // arm's stance (x > 0) starts that arm's swing (Cpg::startSwing). Unloading ends the stance
+  // as in walking animals. Without it the arm hovers the hand while the body moves on over
+  // it, and the hover's bumps drag it: the late-stance slides (README "A swing on
+  // unloading"). A hand not on a mark never sees it: a plain crawl stays the rhythm's.
+  bool swing_on_unload = false;
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   // m: a target no posture inside the joint ranges meets exactly (a mark inward of the
   // abduction stop at 0: on seeded courses every mark 4-6 cm inward of its hand's track

@@ -61,6 +61,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       flag("decision", "anchor_nominal", "on: the planted hand's IK uses the torso going straight on from touchdown; off: the measured torso", CRAWLSIM_FLAG(decision.anchor_nominal)),
       number("decision", "grip", "1", 0, 2, "fraction of the friction cone a hand planted on a mark may be pushed with by its shoulder (0: off)", CRAWLSIM_REF(decision.grip)),
       number("decision", "hover_hold", "N", 0, 100, "load below which a gripped hand is held where it last rested, by its arm's IK (0: off)", CRAWLSIM_REF(decision.hover_hold)),
+      flag("decision", "swing_on_unload", "on: a reached hand whose load falls below decision.hover_hold in its stance's second half starts its arm's swing", CRAWLSIM_FLAG(decision.swing_on_unload)),
       number("decision", "anchor_lead", "1", 0, 2, "fraction of the discrete primitive's lag the planted hand's goal leads by", CRAWLSIM_REF(decision.anchor_lead)),
       flag("decision", "aim_at_ground", "on: IK aims at the mark on the ground; off: at the natural landing height", CRAWLSIM_FLAG(decision.aim_at_ground)),
       number("decision", "ik_tolerance", "m", 0, 0.05, "a target the joint ranges cannot meet is aimed at the closest posture if it puts the hand this near", CRAWLSIM_REF(decision.ik_tolerance)),
