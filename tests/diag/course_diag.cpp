@@ -197,6 +197,14 @@ TEST(Diag, SkidTrace) {
     std::printf("t %.3f touch %d st %d fn %6.1f slip %+.3f %+.3f hand %.3f %.3f %.3f qd fl %+.2f ab %+.2f el %+.2f torso_vx %+.3f q el %.3f tgt %.3f fl %.3f tgt %.3f\n", s.time,
                 c.touching, st, c.normal_force, c.slip_velocity.x(), c.slip_velocity.y(), s.hand_position[h].x(), s.hand_position[h].y(),
                 s.hand_position[h].z(), s.qdot[fl], s.qdot[ab], s.qdot[el], s.torso_velocity.x(), s.q[el], sim.controller().getCommand().target[el], s.q[fl], sim.controller().getCommand().target[fl]);
+    if (std::getenv("DIAG_CMDFK")) {
+      const auto& cmd = sim.controller().getCommand();
+      const ArmGeometry g = calcArmGeometry(diagModel(), static_cast<Hand>(h));
+      const Eigen::Vector3d pc = s.torso_position + s.torso_rotation * calcArmForwardKinematics(g, {cmd.target[fl], cmd.target[ab], cmd.target[el]});
+      const Eigen::Vector3d pm = s.torso_position + s.torso_rotation * calcArmForwardKinematics(g, getMeasuredArmAngles(s, static_cast<Hand>(h)));
+      std::printf("   cmdFK %.4f %.4f %.4f measFK %.4f %.4f %.4f ab %.3f tgt %.3f hover %d\n", pc.x(), pc.y(), pc.z(), pm.x(), pm.y(), pm.z(),
+                  s.q[ab], cmd.target[ab], sim.controller().grip().isHovering(static_cast<Hand>(h)));
+    }
   }
 }
 
