@@ -9,6 +9,9 @@
 //   Diag.Courses: marks reached within 3 cm, reaches slid <= 1 cm, falls, and the misses by
 //     reason (seeds 1-40 take ~7 s; DIAG_VERBOSE: each miss with the time from its first reach
 //     start to its first touchdown, "lead");
+//   Diag.Crab: a plain crawl from 4 to 14 s with the heading held (DIAG_NOHOLD: not) and a
+//     held crab of 0 / +0.1 / -0.1 rad (DIAG_HIPSWAY: heading.hip_sway): the torso's travel
+//     along and across and its turn;
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
 //     in the heading frame, with the mark's offset outward of its hand's natural track and
 //     from its closest natural landing (Mark::closest_ahead_m, closest_outward_m);
@@ -478,5 +481,26 @@ TEST(Diag, ReachBudget) {
     }
 }
 
+}  // namespace
+}  // namespace crawlsim
+
+namespace crawlsim {
+namespace {
+using namespace course;
+TEST(Diag, Crab) {
+  for (double crab : {0.0, 0.1, -0.1}) {
+    ControllerParams p;
+    p.heading.hold = !std::getenv("DIAG_NOHOLD"), p.heading.crab = crab;
+    if (const char* hs = std::getenv("DIAG_HIPSWAY")) p.heading.hip_sway = std::atof(hs);
+    const CourseRun r = run({}, 14.0, p, diagModel(), diagPhysics());
+    auto at = [&](double t) {
+      std::size_t i = 0;
+      while (i + 1 < r.t.size() && r.t[i] < t) ++i;
+      return i;
+    };
+    const std::size_t a = at(4.0), b = at(14.0);
+    std::printf("crab %+.2f dx %.3f dy %+.3f yaw %+.1f fell %d\n", crab, r.x[b] - r.x[a], r.y[b] - r.y[a], (r.yaw[b] - r.yaw[a]) * 180 / M_PI, r.fell);
+  }
+}
 }  // namespace
 }  // namespace crawlsim
