@@ -465,8 +465,6 @@ TEST(Cpg, StanceOnsetPredictorIsPredictStanceOnsetBitForBit) {
   }
 }
 
-}  // namespace
-}  // namespace crawlsim
 
 // (h) Cpg::startSwing (decision.swing_on_unload's sensory feedback): an oscillator in its
 // stance's second half goes to its swing onset with x kept (the arm's flexion target,
@@ -512,3 +510,6 @@ TEST(Cpg, StartSwingMovesALateStanceOscillatorToItsSwingOnsetAndTheTrotRecovers)
   }
   EXPECT_NEAR(amp / ampUndisturbed, 1.0, 0.01);
 }
+
+}  // namespace
+}  // namespace crawlsim

@@ -102,10 +102,10 @@ struct DecisionParams {
   // Sensory feedback into the rhythm (the paper's section VI: "sensory feedback may be added
   // easily to the motor primitives"): a gripped hand whose mark is reached and whose load is
   // gone (below hover_hold: it acts only with the hover hold on) in the second half of its
-  // arm's stance (x > 0) starts that arm's swing (Cpg::startSwing). Unloading ends the stance
-  // as in walking animals. Without it the arm hovers the hand while the body moves on over
-  // it, and the hover's bumps drag it: the late-stance slides (README "A swing on
-  // unloading"). A hand not on a mark never sees it: a plain crawl stays the rhythm's.
+  // arm's stance (x > 0) starts that arm's swing (Cpg::startSwing). Without it the arm
+  // hovers the hand while the body moves on over it, and the hover's bumps drag it: the
+  // late-stance slides (README "A swing on unloading"). A hand not on a mark never sees it:
+  // a plain crawl stays the rhythm's.
   bool swing_on_unload = false;
   double reach_slack = 0.03;         // m: targets this far beyond the arm are aimed at full reach
   // m: a target no posture inside the joint ranges meets exactly (a mark inward of the

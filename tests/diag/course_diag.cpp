@@ -481,12 +481,6 @@ TEST(Diag, ReachBudget) {
     }
 }
 
-}  // namespace
-}  // namespace crawlsim
-
-namespace crawlsim {
-namespace {
-using namespace course;
 TEST(Diag, Crab) {
   for (double crab : {0.0, 0.1, -0.1}) {
     ControllerParams p;
@@ -502,5 +496,6 @@ TEST(Diag, Crab) {
     std::printf("crab %+.2f dx %.3f dy %+.3f yaw %+.1f fell %d\n", crab, r.x[b] - r.x[a], r.y[b] - r.y[a], (r.yaw[b] - r.yaw[a]) * 180 / M_PI, r.fell);
   }
 }
+
 }  // namespace
 }  // namespace crawlsim
