@@ -122,6 +122,36 @@ TEST(Course, HipSwayTurnsTheCrawlFasterThanTheStrideAsymmetryAlone) {
   EXPECT_LE(withSway, 2.0 * std::min(strideOnly, 0.0));
 }
 
+// heading.flex_stride: on the firm palm crawler (models/icub_crawler_palm_firm.lua, 1 ms) a
+// small held steer turns the crawl the wrong way through the legs' flexion stride, and the
+// right way through the hips' sway alone. Steer +0.1 (heading.hold, a target 90 deg to the
+// left, heading.max_steer 0.1), the mean heading over the cycle from 3 s against the one from
+// 8 s. The heading hold on this crawler with the stride asymmetry on settled ~8 deg off its
+// target, the steer held near -0.14, and walked the torso 0.59 m to the side in 9 s.
+TEST(Course, OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered) {
+  auto turn = [](double flexStride) {
+    ControllerParams p;
+    p.heading.hold = true, p.heading.target = 90, p.heading.max_steer = 0.1, p.heading.flex_stride = flexStride;
+    PhysicsOptions physics;
+    physics.step = 0.001;
+    const CourseRun r = run({}, 9.3, p, palmFirmModel(), physics);
+    EXPECT_FALSE(r.fell) << flexStride;
+    auto meanYaw = [&](double t0) {  // over one gait cycle (~1.2 s)
+      double sum = 0;
+      int n = 0;
+      for (std::size_t i = 0; i < r.t.size(); ++i)
+        if (r.t[i] >= t0 && r.t[i] < t0 + 1.2) sum += r.yaw[i], ++n;
+      return n ? sum / n * 180 / M_PI : NAN;
+    };
+    return meanYaw(8.0) - meanYaw(3.0);
+  };
+  const double stride = turn(1.0), swayAlone = turn(0.0);
+  std::printf("[ measured ] firm palm, steer +0.1, heading change from the cycle at 3 s to the one at 8 s: %.1f deg with the flexion stride, %.1f deg with the hip sway alone\n",
+              stride, swayAlone);
+  EXPECT_LT(stride, 0.0) << "the flexion stride turned the firm palm crawler the way it was steered";
+  EXPECT_GT(swayAlone, 0.0) << "turns left, as steered";
+}
+
 // The crab step (heading.crab, control/CrabStep.h) is a sideways actuator: held at 0.1 rad
 // on a plain crawl with its heading held, it moves the torso to the side it names by at
 // least 1 cm a cycle (a mark a few cm beyond an arm's inward reach is one or two cycles

@@ -86,7 +86,8 @@ double Controller::calcRhythmicTarget(int n) const {
     const double steer = heading_.getSteer();
     if (steer == 0.0) return posture - g.leg_scale * osc.x;  // the plain rhythm, bit for bit
     // Heading hold: the right leg's stride longer and the left's shorter turn left.
-    return posture - g.leg_scale * (1.0 + (isLeft(limb) ? -steer : steer)) * osc.x;
+    const double s = params_->heading.flex_stride * steer;
+    return posture - g.leg_scale * (1.0 + (isLeft(limb) ? -s : s)) * osc.x;
   }
   if (!isArm(limb)) {
     // Hip abduction and knee held (paper section IV), but for the heading hold's sideways

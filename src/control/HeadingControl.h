@@ -1,8 +1,9 @@
 #pragma once
 // Holds the crawl's heading (issue 12): a reach turns the robot, and nothing in eqs. 1-4
-// turns it back. The mechanism is a left/right asymmetry of the legs' stride: the hip
-// flexion amplitude of one side is raised and the other's lowered by `steer` (the CPG and
-// the arms are untouched, so the hand-placement predictions stay those of the rhythm).
+// turns it back. The mechanism is the legs': a left/right asymmetry of their stride (the hip
+// flexion amplitude of one side raised and the other's lowered by heading.flex_stride x
+// `steer`) and a sway of the hips' abduction through stance (heading.hip_sway x `steer`).
+// The CPG and the arms are untouched, so the hand-placement predictions stay the rhythm's.
 // Header-only (no build-file change).
 #include <algorithm>
 #include <cmath>

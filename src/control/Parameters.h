@@ -156,6 +156,11 @@ struct HeadingParams {
   // target -90) the flexion asymmetry alone turned the crawl -12.6 deg from 2 s to 12 s,
   // with 0.5 rad of sway per unit -71.0 deg (Course.HipSwayTurnsTheCrawlFasterThan...).
   double hip_sway = 0.5;
+  // Fraction of the hip flexion amplitude per unit of steer (the stride asymmetry; 0: steer
+  // by hip_sway alone). On the firm palm crawler (models/icub_crawler_palm_firm.lua, 1 ms) a
+  // held steer of +0.1 turned the crawl -10.9 deg in 5 s with it at 1, the wrong way, and
+  // +16.4 deg with it at 0 (Course.OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered).
+  double flex_stride = 1.0;
   // The crab step (control/CrabStep.h), while the course guide steers: rad of abduction
   // sweep per m the torso lies beside the line that puts the next mark (crab_outward outward
   // of) its hand's natural track (0: off), its bound, how fast it may change, and the legs'

@@ -82,6 +82,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("heading", "lookahead", "m", 0.1, 3, "distance ahead of the torso the course guide aims at", CRAWLSIM_REF(heading.lookahead)),
       number("heading", "follow_gain", "1/rad", 0, 10, "stride asymmetry per rad of heading error while the course guide steers", CRAWLSIM_REF(heading.follow_gain)),
       number("heading", "hip_sway", "rad", 0, 1, "hip abduction stride per unit of steer (turns the robot through the legs' sideways push)", CRAWLSIM_REF(heading.hip_sway)),
+      number("heading", "flex_stride", "1", 0, 2, "hip flexion stride asymmetry per unit of steer (0: steer by hip_sway alone)", CRAWLSIM_REF(heading.flex_stride)),
       number("heading", "crab_gain", "rad/m", 0, 50, "the crab step's abduction sweep per m the torso lies beside the next mark's line (0: off)", CRAWLSIM_REF(heading.crab_gain)),
       number("heading", "crab_max", "rad", 0, 0.4, "bound on the crab step's abduction sweep", CRAWLSIM_REF(heading.crab_max)),
       number("heading", "crab_rate", "rad/s", 0.01, 20, "how fast the crab step may change", CRAWLSIM_REF(heading.crab_rate)),

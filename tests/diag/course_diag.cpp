@@ -10,7 +10,8 @@
 //     reason (seeds 1-40 take ~7 s; DIAG_VERBOSE: each miss with the time from its first reach
 //     start to its first touchdown, "lead");
 //   Diag.Crab: a plain crawl from 4 to 14 s with the heading held (DIAG_NOHOLD: not) and a
-//     held crab of 0 / +0.1 / -0.1 rad (DIAG_HIPSWAY: heading.hip_sway): the torso's travel
+//     held crab of 0 / +0.1 / -0.1 rad (DIAG_HIPSWAY: heading.hip_sway, DIAG_FLEXSTRIDE:
+//     heading.flex_stride): the torso's travel
 //     along and across and its turn;
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
 //     in the heading frame, with the mark's offset outward of its hand's natural track and
@@ -486,6 +487,7 @@ TEST(Diag, Crab) {
     ControllerParams p;
     p.heading.hold = !std::getenv("DIAG_NOHOLD"), p.heading.crab = crab;
     if (const char* hs = std::getenv("DIAG_HIPSWAY")) p.heading.hip_sway = std::atof(hs);
+    if (const char* fs = std::getenv("DIAG_FLEXSTRIDE")) p.heading.flex_stride = std::atof(fs);
     const CourseRun r = run({}, 14.0, p, diagModel(), diagPhysics());
     auto at = [&](double t) {
       std::size_t i = 0;

@@ -56,8 +56,8 @@ TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   // CRAWLSIM_PENDING_PALM=1: on the palm configuration instead (models/icub_crawler_palm.lua,
   // a 1 ms step, decision.hover_hold 5 N; README "A hover hold, and the step, for the palm").
   // CRAWLSIM_PENDING_FIRM=1: on the firm palm with the swing on unloading
-  // (models/icub_crawler_palm_firm.lua, 1 ms, decision.hover_hold 2 N, decision.swing_on_unload;
-  // README "A swing on unloading").
+  // (models/icub_crawler_palm_firm.lua, 1 ms, decision.hover_hold 2 N, decision.swing_on_unload,
+  // heading.flex_stride 0; README "A swing on unloading" and "The firm palm's steering").
   const bool firm = std::getenv("CRAWLSIM_PENDING_FIRM") != nullptr;
   const bool palm = !firm && std::getenv("CRAWLSIM_PENDING_PALM") != nullptr;
   const RobotModel& robot = firm ? palmFirmModel() : palm ? palmModel() : model();
@@ -65,7 +65,7 @@ TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
   ControllerParams params = courseParams();
   PhysicsOptions physics;
   if (palm) params.decision.hover_hold = 5, physics.step = 0.001;
-  if (firm) params.decision.hover_hold = 2, params.decision.swing_on_unload = true, physics.step = 0.001;
+  if (firm) params.decision.hover_hold = 2, params.decision.swing_on_unload = true, params.heading.flex_stride = 0, physics.step = 0.001;
   int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0, landed = 0, patched = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, params, robot, physics);
