@@ -1,0 +1,27 @@
+-- Stepping stones on the firm palm (issue 12): stepping_stones.lua's course (seed 1) on the
+-- configuration that holds a hand where it lands (README "The firm palm's steering"): the
+-- palm crawler with a firm stick-slip spring at a 1 ms step, the hover hold at 2 N, the swing
+-- on unloading, and the legs steering by their hips' sway alone (on this crawler their
+-- flexion stride turns it the wrong way). summary.json says for each mark not reached why.
+local helpers = require "helpers"   -- scenarios/lib/helpers.lua
+
+scenario{ name = "stepping_stones_firm", duration = 20.0, seed = 1, model = "icub_crawler_palm_firm", step = 0.001 }
+planner.enabled = true
+heading.follow_marks = true
+decision.hover_hold = 2
+decision.swing_on_unload = true
+heading.flex_stride = 0
+-- Laid after the parameters: helpers.course takes the hands' tracks from a plain crawl of
+-- this model and step.
+local stones = helpers.course{ seed = 1 }
+
+local reached = 0
+on("reached", function() reached = reached + 1 end)
+
+expect.no_fall()
+expect.that("the course was laid: 8 marks, alternating hands", function()
+  if #stones ~= 8 then return false end
+  for i = 2, #stones do if stones[i].hand == stones[i - 1].hand then return false end end
+  print(string.format("stepping_stones_firm: %d of %d marks reached", reached, #stones))
+  return true
+end)
