@@ -126,8 +126,9 @@ TEST(Course, HipSwayTurnsTheCrawlFasterThanTheStrideAsymmetryAlone) {
 // small held steer turns the crawl the wrong way through the legs' flexion stride, and the
 // right way through the hips' sway alone. Steer +0.1 (heading.hold, a target 90 deg to the
 // left, heading.max_steer 0.1), the mean heading over the cycle from 3 s against the one from
-// 8 s. The heading hold on this crawler with the stride asymmetry on settled ~8 deg off its
-// target, the steer held near -0.14, and walked the torso 0.59 m to the side in 9 s.
+// 8 s. The heading hold on this crawler with the stride asymmetry on (its pad at 1e5 N/m then)
+// settled ~8 deg off its target, the steer held near -0.14, and walked the torso 0.59 m to
+// the side in 9 s.
 TEST(Course, OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered) {
   auto turn = [](double flexStride) {
     ControllerParams p;
