@@ -1,6 +1,6 @@
 -- The palm crawler (models/icub_crawler_palm.lua) with a firm stick-slip spring: the
--- tangential spring that stands for static friction is 3x stiffer, so a sticking contact
--- gives ~2 mm under the landing's ~130 N instead of ~6 mm (mu fn / k). Issue 12: the held
+-- tangential spring that stands for static friction is 2x stiffer, so a sticking contact
+-- gives ~3 mm under the landing's ~130 N instead of ~6 mm (mu fn / k). Issue 12: the held
 -- bar (1 cm) is read on the hand's centre, and on the palm model about half of its shift was
 -- that give (README "The hand's centre, and its contact patch"). Everything else is
 -- icub_crawler_palm's. It needs a 1 ms step (`scenario{ step = 0.001 }`): at the 3 ms default
@@ -12,12 +12,11 @@ return {
   contact = {
     palm_length = 0.06,  -- as icub_crawler_palm.lua
     hand_mass = 0.25,    -- as icub_crawler_palm.lua
-    -- [C] 3x icub_crawler's 2e4 N/m, on every contact. Seeded courses, 1 ms, hover hold 2 N,
-    -- swing on unloading, heading.flex_stride 0 (README "A swing on unloading, and a firm
-    -- pad"), seeds 1-50: 4e4 / 6e4 / 8e4 / 1e5 N/m reached 353 / 353 / 331 / 348 of 400 with
-    -- heading.crab_outward 0.025 m, 6e4 359 with the default 0.015 m. Dissipation scaled with
-    -- sqrt(k) to keep its damping ratio (50 N·s/m at 2e4).
-    tangential_stiffness = 6.0e4,
-    tangential_dissipation = 50 * math.sqrt(3),
+    -- [C] 2x icub_crawler's 2e4 N/m, on every contact. Seeded courses, 1 ms, hover hold 2 N,
+    -- swing on unloading, heading.flex_stride 0 (README "The firm palm's steering"), seeds
+    -- 1-50, the tracks from a 1 ms crawl: 4e4 / 6e4 / 1e5 N/m reached 359 / 352 / 338 of
+    -- 400. Dissipation scaled with sqrt(k) to keep its damping ratio (50 N·s/m at 2e4).
+    tangential_stiffness = 4.0e4,
+    tangential_dissipation = 50 * math.sqrt(2),
   },
 }

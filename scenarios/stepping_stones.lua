@@ -11,13 +11,4 @@ local stones = helpers.course{ seed = 1 }
 planner.enabled = true
 heading.follow_marks = true
 
-local reached = 0
-on("reached", function() reached = reached + 1 end)
-
-expect.no_fall()
-expect.that("the course was laid: 8 marks, alternating hands", function()
-  if #stones ~= 8 then return false end
-  for i = 2, #stones do if stones[i].hand == stones[i - 1].hand then return false end end
-  print(string.format("stepping_stones: %d of %d marks reached", reached, #stones))
-  return true
-end)
+helpers.expect_course(stones, "stepping_stones")

@@ -15,13 +15,4 @@ heading.flex_stride = 0
 -- this model and step.
 local stones = helpers.course{ seed = 1 }
 
-local reached = 0
-on("reached", function() reached = reached + 1 end)
-
-expect.no_fall()
-expect.that("the course was laid: 8 marks, alternating hands", function()
-  if #stones ~= 8 then return false end
-  for i = 2, #stones do if stones[i].hand == stones[i - 1].hand then return false end end
-  print(string.format("stepping_stones_firm: %d of %d marks reached", reached, #stones))
-  return true
-end)
+helpers.expect_course(stones, "stepping_stones_firm")

@@ -181,9 +181,13 @@ inline const CourseRun& plainCrawl() {
 }
 
 // Natural landings of a plain crawl: the fifth (t > 4.5 s left, 5.0 s right), ground (x, y).
-inline std::array<Eigen::Vector2d, 2> naturalLandings(const RobotModel& robot = model()) {
+// With the physics of the runs they lay marks for: the firm palm's plain crawl at the 3 ms
+// default lands its hands ~0.1 m to the right of where its 1 ms crawl does (left y 0.105 /
+// 0.208 m, right -0.203 / -0.085 m), so a course laid on the 3 ms tracks for a 1 ms run
+// lay ~0.1 m off its hands' natural tracks.
+inline std::array<Eigen::Vector2d, 2> naturalLandings(const RobotModel& robot = model(), const PhysicsOptions& physics = {}) {
   ControllerParams params;
-  Simulation sim(robot, &params, PhysicsOptions{});
+  Simulation sim(robot, &params, physics);
   sim.initialize();
   const long n = std::lround(6.0 / sim.getStepSize());
   for (long k = 0; k < n; ++k) sim.step();
@@ -198,10 +202,56 @@ inline std::array<Eigen::Vector2d, 2> naturalLandings(const RobotModel& robot = 
 }
 
 // Natural tracks of a plain crawl: the y of those landings, and the left one's x.
-inline std::pair<double, double> naturalTrack(double* startX, const RobotModel& robot = model()) {
-  const auto at = naturalLandings(robot);
+inline std::pair<double, double> naturalTrack(double* startX, const RobotModel& robot = model(), const PhysicsOptions& physics = {}) {
+  const auto at = naturalLandings(robot, physics);
   *startX = at[0].x();
   return {at[0].y(), at[1].y()};
+}
+
+// The firm palm configuration (README "The firm palm's steering"): the course parameters
+// with the hover hold at 2 N, the swing on unloading and the legs steering by their hips'
+// sway alone, on models/icub_crawler_palm_firm.lua at a 1 ms step.
+inline ControllerParams firmCourseParams() {
+  ControllerParams p = courseParams();
+  p.decision.hover_hold = 2, p.decision.swing_on_unload = true, p.heading.flex_stride = 0;
+  return p;
+}
+inline PhysicsOptions firmPhysics() {
+  PhysicsOptions o;
+  o.step = 0.001;
+  return o;
+}
+
+// Issue 12's ten seeded courses (seeds 1-10, 8 marks each, 25 s), laid on the tracks of a
+// plain crawl with the same model and physics, and what the course bars read on them.
+struct TenCourses {
+  int reached = 0, total = 0;  // marks reached within their 3 cm radius
+  int reaches = 0, held = 0;   // reaches; those whose centre stayed within 1 cm until lift-off
+  int slid = 0, shifted = 0, skidded = 0, landed = 0, patched = 0;  // reaches over 1 cm by each measure
+  std::vector<unsigned> fell;  // seeds that fell
+  std::vector<std::pair<unsigned, double>> headings;  // each seed's final |heading|, deg off +x
+  std::vector<int> per_seed;   // marks reached on each
+};
+inline TenCourses runTenCourses(const RobotModel& robot, const ControllerParams& params, const PhysicsOptions& physics) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX, robot, physics);
+  TenCourses t;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, params, robot, physics);
+    int ok = 0;
+    for (const auto& m : r.marks)
+      if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
+    t.reached += ok, t.total += static_cast<int>(r.marks.size());
+    t.per_seed.push_back(ok);
+    for (const auto& reach : r.reaches)
+      t.held += reach.max_slide <= 0.01 ? 1 : 0, t.slid += reach.max_slip > 0.01 ? 1 : 0,
+      t.shifted += reach.max_shift > 0.01 ? 1 : 0, t.skidded += reach.skid_before_stance > 0.01 ? 1 : 0,
+      t.landed += reach.landing_shift > 0.01 ? 1 : 0, t.patched += reach.max_patch > 0.01 ? 1 : 0;
+    t.reaches += static_cast<int>(r.reaches.size());
+    if (r.fell) t.fell.push_back(seed);
+    t.headings.emplace_back(seed, std::abs(r.yaw.back()) * 180 / M_PI);
+  }
+  return t;
 }
 
 }  // namespace crawlsim::course

@@ -122,11 +122,12 @@ TEST(Course, HipSwayTurnsTheCrawlFasterThanTheStrideAsymmetryAlone) {
   EXPECT_LE(withSway, 2.0 * std::min(strideOnly, 0.0));
 }
 
-// heading.flex_stride: on the firm palm crawler (models/icub_crawler_palm_firm.lua, 1 ms) a
-// small held steer turns the crawl the wrong way through the legs' flexion stride, and the
-// right way through the hips' sway alone. Steer +0.1 (heading.hold, a target 90 deg to the
-// left, heading.max_steer 0.1), the mean heading over the cycle from 3 s against the one from
-// 8 s. The heading hold on this crawler with the stride asymmetry on (its pad at 1e5 N/m then)
+// heading.flex_stride: on the firm palm crawler (models/icub_crawler_palm_firm.lua, 1 ms) the
+// legs' flexion stride turns the crawl against the steer, and the hips' sway alone turns it
+// the way it is steered. Steer +0.1 (heading.hold, a target 90 deg to the left,
+// heading.max_steer 0.1), the mean heading over the cycle from 3 s against the one from 8 s,
+// with the flexion stride (and the sway) and with the sway alone: what the stride adds is
+// to the right. The heading hold on this crawler with the stride on (its pad at 1e5 N/m then)
 // settled ~8 deg off its target, the steer held near -0.14, and walked the torso 0.59 m to
 // the side in 9 s.
 TEST(Course, OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered) {
@@ -146,11 +147,11 @@ TEST(Course, OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered) {
     };
     return meanYaw(8.0) - meanYaw(3.0);
   };
-  const double stride = turn(1.0), swayAlone = turn(0.0);
+  const double withStride = turn(1.0), swayAlone = turn(0.0);
   std::printf("[ measured ] firm palm, steer +0.1, heading change from the cycle at 3 s to the one at 8 s: %.1f deg with the flexion stride, %.1f deg with the hip sway alone\n",
-              stride, swayAlone);
-  EXPECT_LT(stride, 0.0) << "the flexion stride turned the firm palm crawler the way it was steered";
-  EXPECT_GT(swayAlone, 0.0) << "turns left, as steered";
+              withStride, swayAlone);
+  EXPECT_GT(swayAlone, 0.0) << "the hip sway alone turns it left, as steered";
+  EXPECT_LT(withStride - swayAlone, 0.0) << "the flexion stride turned the firm palm crawler the way it was steered";
 }
 
 // The crab step (heading.crab, control/CrabStep.h) is a sideways actuator: held at 0.1 rad
@@ -244,6 +245,28 @@ TEST(Course, TenSeededCoursesReachedWithoutAFallAndTheHeadingHeld) {
   std::printf("[ measured ] %d of %d marks reached within 3 cm; worst final heading over the 10 courses: %.1f deg off the course's\n",
               reached, total, worst);
   EXPECT_GE(reached, 0.9 * total);
+}
+
+// Issue 12's course bars together, on the firm palm configuration (firmCourseParams(),
+// models/icub_crawler_palm_firm.lua at 1 ms; README "The firm palm's steering"): on the ten
+// seeded courses at least 90 % of the marks reached within 3 cm, no fall, every final
+// heading within 15 deg of the course's, and at least 95 % of the reaches holding the hand's
+// centre within 1 cm of its touchdown point until lift-off. (On the default ball hand the
+// centre rolls: tests/pending/test_course.cpp.)
+TEST(Course, TenSeededCoursesHoldEachHandOnItsMarkOnTheFirmPalm) {
+  const TenCourses t = runTenCourses(palmFirmModel(), firmCourseParams(), firmPhysics());
+  for (const unsigned seed : t.fell) ADD_FAILURE() << "seed " << seed << " fell";
+  double worst = 0;
+  for (const auto& [seed, heading] : t.headings) {
+    EXPECT_LE(heading, 15.0) << "seed " << seed;
+    worst = std::max(worst, heading);
+  }
+  std::printf("[ measured ] firm palm: %d of %d marks reached within 3 cm; %d of %d reaches held within 1 cm until lift-off; "
+              "%d slid more than 1 cm on the ground; worst final heading %.1f deg\n",
+              t.reached, t.total, t.held, t.reaches, t.slid, worst);
+  EXPECT_GE(t.reached, 0.9 * t.total);
+  ASSERT_GT(t.reaches, 0);
+  EXPECT_GE(t.held, 0.95 * t.reaches);
 }
 
 // Issue 12, item 1: a hand on a mark stays where it lands. One mark on each hand's natural
@@ -488,7 +511,7 @@ UnloadRun runUnloading(bool on) {
   PhysicsOptions physics;
   physics.step = 0.001;
   double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX, palmFirmModel());
+  const auto [leftY, rightY] = naturalTrack(&startX, palmFirmModel(), physics);
   Simulation sim(palmFirmModel(), &params, physics);
   sim.initialize();
   for (const auto& m : layCourse(1, startX, leftY, rightY)) sim.controller().decision().addMark(m);

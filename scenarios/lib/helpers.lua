@@ -80,4 +80,20 @@ function helpers.course(o)
   return marks
 end
 
+-- The course scenarios' claims on a course from helpers.course: no fall, and the course was
+-- laid as asked (n marks for alternating hands); at the end it prints "<label>: k of n marks
+-- reached".
+function helpers.expect_course(stones, label, n)
+  n = n or 8
+  local reached = 0
+  on("reached", function() reached = reached + 1 end)
+  expect.no_fall()
+  expect.that("the course was laid: " .. n .. " marks, alternating hands", function()
+    if #stones ~= n then return false end
+    for i = 2, #stones do if stones[i].hand == stones[i - 1].hand then return false end end
+    print(string.format("%s: %d of %d marks reached", label, reached, #stones))
+    return true
+  end)
+end
+
 return helpers

@@ -158,9 +158,9 @@ struct HeadingParams {
   double hip_sway = 0.5;
   // Fraction of the hip flexion amplitude per unit of steer (the stride asymmetry; 0: steer
   // by hip_sway alone). On the firm palm crawler (models/icub_crawler_palm_firm.lua, 1 ms) a
-  // held steer of +0.1 turned the crawl -7.7 deg in 5 s with it at 1, the wrong way, and
-  // +12.6 deg with it at 0 (Course.OnTheFirmPalmTheHipSwayAloneTurnsTheCrawlTheWayItIsSteered;
-  // with the pad at 1e5 N/m -10.9 and +16.4 deg).
+  // held steer of +0.1 turned the crawl -0.5 deg in 5 s with it at 1 and +12.5 deg with it at
+  // 0: the stride turns it against the steer (Course.OnTheFirmPalmTheHipSwayAloneTurnsThe...;
+  // with the pad at 6e4 / 1e5 N/m -7.7 / -10.9 and +12.6 / +16.4 deg).
   double flex_stride = 1.0;
   // The crab step (control/CrabStep.h), while the course guide steers: rad of abduction
   // sweep per m the torso lies beside the line that puts the next mark (crab_outward outward

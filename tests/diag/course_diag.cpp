@@ -13,6 +13,8 @@
 //     held crab of 0 / +0.1 / -0.1 rad (DIAG_HIPSWAY: heading.hip_sway, DIAG_FLEXSTRIDE:
 //     heading.flex_stride): the torso's travel
 //     along and across and its turn;
+//   Diag.SingleReach: the single-reach bar's heading and speed on DIAG_MODEL / DIAG_STEP /
+//     DIAG_PARAMS (DIAG_DEFAULT=1: the default parameters, as the suite's test);
 //   Diag.TouchdownErrors: each reach touchdown's contact point - mark, forward and outward
 //     in the heading frame, with the mark's offset outward of its hand's natural track and
 //     from its closest natural landing (Mark::closest_ahead_m, closest_outward_m);
@@ -101,7 +103,7 @@ TEST(Diag, Courses) {
   const int s0 = envInt("DIAG_S0", 1), s1 = envInt("DIAG_S1", 40);
   const ControllerParams p = diagParams();
   double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX, diagModel());
+  const auto [leftY, rightY] = naturalTrack(&startX, diagModel(), diagPhysics());
   int reached = 0, total = 0, reaches = 0, slid1 = 0, falls = 0, slidOver = 0, skidMost = 0, skidAlone = 0;
   std::map<std::string, int> why;
   for (int seed = s0; seed <= s1; ++seed) {
@@ -184,7 +186,7 @@ TEST(Diag, SkidTrace) {
   const int h = envInt("DIAG_HAND", 0);
   ControllerParams params = diagParams();
   double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX, diagModel());
+  const auto [leftY, rightY] = naturalTrack(&startX, diagModel(), diagPhysics());
   Simulation sim(diagModel(), &params, diagPhysics());
   sim.initialize();
   for (const auto& m : layCourse(seed, startX, leftY, rightY)) sim.controller().decision().addMark(m);
@@ -496,6 +498,38 @@ TEST(Diag, Crab) {
     };
     const std::size_t a = at(4.0), b = at(14.0);
     std::printf("crab %+.2f dx %.3f dy %+.3f yaw %+.1f fell %d\n", crab, r.x[b] - r.x[a], r.y[b] - r.y[a], (r.yaw[b] - r.yaw[a]) * 180 / M_PI, r.fell);
+  }
+}
+
+// The single-reach bar (Course.SingleReachHeadingAndSpeedRecover's measure) on the diag's
+// model, step and parameters (DIAG_DEFAULT=1 for the defaults, as that test runs): a mark
+// 3 cm outward of / on / 3 cm inward of the left hand's natural landing; the heading 1-4
+// cycles (1.024 s) after the reach against a plain crawl's, and the speed ratio over 5 s.
+TEST(Diag, SingleReach) {
+  const ControllerParams p = diagParams();
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX, diagModel(), diagPhysics());
+  (void)rightY;
+  const CourseRun plain = run({}, 15.0, p, diagModel(), diagPhysics());
+  for (double dy : {0.03, 0.0, -0.03}) {
+    Mark m;
+    m.id = "m", m.x = startX, m.y = leftY + dy, m.hand = Hand::Left;
+    const CourseRun r = run({m}, 15.0, p, diagModel(), diagPhysics());
+    if (!r.marks[0].reached) {
+      std::printf("mark %+.2f m outward: not reached\n", dy);
+      continue;
+    }
+    const double t0 = *r.marks[0].reached_s;
+    auto at = [](const CourseRun& c, const std::vector<double>& v, double t) {
+      std::size_t i = 0;
+      while (i + 1 < c.t.size() && c.t[i] < t) ++i;
+      return v[i];
+    };
+    for (int cycles = 1; cycles <= 4; ++cycles)
+      std::printf("mark %+.2f m outward: %d cycles after the reach the heading is %+.2f deg off the plain crawl's\n", dy, cycles,
+                  (at(r, r.yaw, t0 + cycles * 1.024) - at(plain, plain.yaw, t0 + cycles * 1.024)) * 180 / M_PI);
+    const double v = (at(r, r.x, t0 + 5) - at(r, r.x, t0)) / 5, vPlain = (at(plain, plain.x, t0 + 5) - at(plain, plain.x, t0)) / 5;
+    std::printf("mark %+.2f m outward: speed ratio %.3f, fell %d\n", dy, v / vPlain, int(r.fell));
   }
 }
 

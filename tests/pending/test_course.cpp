@@ -1,5 +1,7 @@
 // NOT BUILT (tests/CMakeLists.txt globs tests/test_*.cpp only): issue 12's bars for hand
-// placement along a course, not reached on this revision. Measured by copying this file to
+// placement along a course on the default ball hand, not reached there on this revision (its
+// centre rolls). The firm palm configuration reaches them all, in the suite:
+// Course.TenSeededCoursesHoldEachHandOnItsMarkOnTheFirmPalm. Measured by copying this file to
 // tests/ and running --gtest_filter='Course.Ten*' (10 courses x 8 marks, the seed hashed
 // into the generator; a reach's slide from touchdown until its arm's swing begins). The
 // course bar's share reached, no fall and heading are met and in the suite since the crab
@@ -34,7 +36,7 @@
 //   on the old 2 ms explicit default (b29c1ba): courseParams() 29 of 80, 0 of 47 held; defaults 20 of 80;
 //     before the hip sway and the guide (d3c68c6) 20 of 80, within 14.9 deg
 // (bar: 72 of 80, 95 % held, 15 deg). The single-reach bar is met and built: tests/test_course.cpp.
-// Move this test to tests/ once the controller reaches the held bar; never lower it.
+// Move this test to tests/ once the ball hand reaches the held bar; never lower it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,54 +54,35 @@ using namespace course;
 
 
 TEST(Course, TenSeededCoursesHoldEachHandOnItsMark) {
-  double startX = 0;
   // CRAWLSIM_PENDING_PALM=1: on the palm configuration instead (models/icub_crawler_palm.lua,
   // a 1 ms step, decision.hover_hold 5 N; README "A hover hold, and the step, for the palm").
-  // CRAWLSIM_PENDING_FIRM=1: on the firm palm with the swing on unloading
-  // (models/icub_crawler_palm_firm.lua, 1 ms, decision.hover_hold 2 N, decision.swing_on_unload,
-  // heading.flex_stride 0; README "A swing on unloading" and "The firm palm's steering").
-  const bool firm = std::getenv("CRAWLSIM_PENDING_FIRM") != nullptr;
-  const bool palm = !firm && std::getenv("CRAWLSIM_PENDING_PALM") != nullptr;
-  const RobotModel& robot = firm ? palmFirmModel() : palm ? palmModel() : model();
-  const auto [leftY, rightY] = naturalTrack(&startX, robot);
+  // The firm palm configuration meets these bars and is in the suite:
+  // Course.TenSeededCoursesHoldEachHandOnItsMarkOnTheFirmPalm (tests/test_course.cpp).
+  const bool palm = std::getenv("CRAWLSIM_PENDING_PALM") != nullptr;
+  const RobotModel& robot = palm ? palmModel() : model();
   ControllerParams params = courseParams();
   PhysicsOptions physics;
   if (palm) params.decision.hover_hold = 5, physics.step = 0.001;
-  if (firm) params.decision.hover_hold = 2, params.decision.swing_on_unload = true, params.heading.flex_stride = 0, physics.step = 0.001;
-  int reached = 0, total = 0, held = 0, reaches = 0, slid = 0, shifted = 0, skidded = 0, landed = 0, patched = 0;
-  for (unsigned seed = 1; seed <= 10; ++seed) {
-    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, params, robot, physics);
-    int ok = 0;
-    for (const auto& m : r.marks)
-      if (m.reached && m.error_m && *m.error_m <= 0.03) ++ok;
-    reached += ok, total += static_cast<int>(r.marks.size());
-    for (const auto& reach : r.reaches)
-      held += reach.max_slide <= 0.01 ? 1 : 0, slid += reach.max_slip > 0.01 ? 1 : 0, shifted += reach.max_shift > 0.01 ? 1 : 0,
-      skidded += reach.skid_before_stance > 0.01 ? 1 : 0, landed += reach.landing_shift > 0.01 ? 1 : 0,
-      patched += reach.max_patch > 0.01 ? 1 : 0;
-    reaches += static_cast<int>(r.reaches.size());
-    EXPECT_FALSE(r.fell) << "seed " << seed;
-    // The course runs along +x: the heading at the end within 15 deg of it.
-    EXPECT_LE(std::abs(r.yaw.back()) * 180 / M_PI, 15.0) << "seed " << seed;
-    std::printf("[ measured ] seed %u: %d of %zu reached\n", seed, ok, r.marks.size());
-  }
-  std::printf("[ measured ] %d of %d reached within 3 cm; %d of %d reaches within 1 cm until lift-off\n", reached, total,
-              held, reaches);
+  const TenCourses t = runTenCourses(robot, params, physics);
+  for (const unsigned seed : t.fell) ADD_FAILURE() << "seed " << seed << " fell";
+  for (const auto& [seed, heading] : t.headings) EXPECT_LE(heading, 15.0) << "seed " << seed;
+  std::printf("[ measured ] %d of %d reached within 3 cm; %d of %d reaches within 1 cm until lift-off\n", t.reached, t.total,
+              t.held, t.reaches);
   // The bar is on the hand's centre (rolling and sliding); this says how many slid (the
   // contact's integrated slip velocity) more than 1 cm, for the report.
   std::printf("[ measured ] %d of %d reaches slid more than 1 cm on the ground; %d of %d moved their centre more than 1 cm while touching\n",
-              slid, reaches, shifted, reaches);
+              t.slid, t.reaches, t.shifted, t.reaches);
   // The part of it that lands with the arm still swinging forward (before its stance onset).
-  std::printf("[ measured ] %d of %d reaches slid more than 1 cm before their arm's stance began\n", skidded, reaches);
+  std::printf("[ measured ] %d of %d reaches slid more than 1 cm before their arm's stance began\n", t.skidded, t.reaches);
   // ... and the part within the landing's transient (kLanding after touchdown).
-  std::printf("[ measured ] %d of %d reaches moved their centre more than 1 cm within %.0f ms of touchdown\n", landed, reaches,
-              1000 * kLanding);
+  std::printf("[ measured ] %d of %d reaches moved their centre more than 1 cm within %.0f ms of touchdown\n", t.landed,
+              t.reaches, 1000 * kLanding);
   // ... and how many moved their contact's stuck patch (sliding or rolling, without the pad's
   // elastic give) more than 1 cm.
-  std::printf("[ measured ] %d of %d reaches moved their contact patch more than 1 cm\n", patched, reaches);
-  EXPECT_GE(reached, 0.9 * total);
-  ASSERT_GT(reaches, 0);
-  EXPECT_GE(held, 0.95 * reaches);
+  std::printf("[ measured ] %d of %d reaches moved their contact patch more than 1 cm\n", t.patched, t.reaches);
+  EXPECT_GE(t.reached, 0.9 * t.total);
+  ASSERT_GT(t.reaches, 0);
+  EXPECT_GE(t.held, 0.95 * t.reaches);
 }
 
 }  // namespace
