@@ -175,11 +175,6 @@ inline std::vector<Mark> layCourse(unsigned seed, double startX, double leftY, d
   return out;
 }
 
-inline const CourseRun& plainCrawl() {
-  static const CourseRun r = run({}, 20.0);
-  return r;
-}
-
 // Natural landings of a plain crawl: the fifth (t > 4.5 s left, 5.0 s right), ground (x, y).
 // With the physics of the runs they lay marks for: the firm palm's plain crawl at the 3 ms
 // default lands its hands ~0.1 m to the right of where its 1 ms crawl does (left y 0.105 /
@@ -214,6 +209,7 @@ inline std::pair<double, double> naturalTrack(double* startX, const RobotModel& 
 inline ControllerParams firmCourseParams() {
   ControllerParams p = courseParams();
   p.decision.hover_hold = 2, p.decision.swing_on_unload = true, p.heading.flex_stride = 0;
+  p.heading.keep_prior = true;
   return p;
 }
 inline PhysicsOptions firmPhysics() {

@@ -171,7 +171,7 @@ void Controller::advance(double h, const RobotSensors& sensors) {
   // does: a mark beyond its arm's reach is never reached for, so nothing would engage it
   // (the widened planned sweep: 108 of 154 gated on the first reach, 143 from the start).
   crab_.update(guide_.getAcross(), h, true);
-  heading_.update(yaw, h, params_->heading.hold || reached_out_, courseYaw);
+  heading_.update(yaw, h, params_->heading.hold || reached_out_, courseYaw, inStance[0]);  // cycles: the left arm's
   ctx.crab = crab_.getCrab();
   for (int hi = 0; hi < 2; ++hi)
     for (int j = 0; j < kJointsPerLimb; ++j) {

@@ -112,9 +112,10 @@ class CourseGuide {
       // 0.3-0.55 m) would tilt a single leg by up to ~20 deg.
       const Eigen::Vector2d leg = points_.back().second - points_.front().second;
       end_yaw_ = std::atan2(leg.y(), leg.x());
-    } else {
-      end_yaw_ = std::atan2(fwd.y(), fwd.x());
     }
+    // One mark in view lays out no direction: the last one stays (none: heading.target
+    // holds past it). The torso's own yaw there, as it was, froze the trot's wobble (+-5 deg
+    // on the firm palm) and the reach's turn into the heading held after a single mark.
     return std::atan2(to.y(), to.x());
   }
 

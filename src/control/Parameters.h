@@ -137,6 +137,11 @@ struct HeadingParams {
   double max_steer = 0.3;      // bound on the stride asymmetry (fraction of the amplitude)
   double max_steer_rate = 1.0; // 1/s: how fast the asymmetry may change
   double filter_time = 0.5;    // s: low-pass of the measured heading (half a gait cycle)
+  // On: heading.target is relative to the heading the crawl went on over its last whole gait
+  // cycle before the hold engaged (a reach, or t = 0 with heading.hold), not to the heading
+  // at t = 0. A crawl's start can turn it for good: the firm palm crawler's (1 ms) goes on at
+  // +3.9 deg, so held to its t = 0 heading it turned 5.7 deg off a plain crawl after a reach.
+  bool keep_prior = false;
   // On: while marks lie ahead, the target is the yaw toward the course they lay out
   // (control/CourseGuide.h); heading.target holds when none does. Off by default: on
   // two_marks.lua (marks 3 cm outward of two natural landings) steering to each mark's line

@@ -78,6 +78,7 @@ const std::vector<ParamSpec>& paramRegistry() {
       number("heading", "max_steer", "1", 0, 0.6, "bound on the legs' left/right stride asymmetry (fraction of the amplitude)", CRAWLSIM_REF(heading.max_steer)),
       number("heading", "max_steer_rate", "1/s", 0.01, 20, "how fast the stride asymmetry may change", CRAWLSIM_REF(heading.max_steer_rate)),
       number("heading", "filter_time", "s", 0.01, 5, "low-pass of the measured heading (the trot wobbles it within a cycle)", CRAWLSIM_REF(heading.filter_time)),
+      flag("heading", "keep_prior", "on: heading.target is relative to the heading of the last gait cycle before the hold engaged, not the start's", CRAWLSIM_FLAG(heading.keep_prior)),
       flag("heading", "follow_marks", "on: while marks lie ahead, steer along the course they lay out instead of to heading.target", CRAWLSIM_FLAG(heading.follow_marks)),
       number("heading", "lookahead", "m", 0.1, 3, "distance ahead of the torso the course guide aims at", CRAWLSIM_REF(heading.lookahead)),
       number("heading", "follow_gain", "1/rad", 0, 10, "stride asymmetry per rad of heading error while the course guide steers", CRAWLSIM_REF(heading.follow_gain)),
