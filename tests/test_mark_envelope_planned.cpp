@@ -6,7 +6,9 @@
 // of the mark"). Of those within 3 cm sideways of the landing, the issue's 90 % must be
 // reached. And the whole sweep's bar: >= 90 % of all 154 points reached within 3 cm (with the
 // crab step, 143). tests/pending/test_mark_envelope.cpp keeps the same bar on the default
-// controller (marks known 1 s ahead, no planner, no guide), not met.
+// controller (marks known 1 s ahead, no planner, no guide), not met. The same sweep on the
+// firm palm configuration (mark_envelope_planned_firm.lua), whose courses meet the held bar:
+// the whole sweep's bar there too.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -57,6 +59,27 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
   EXPECT_EQ(fell, 0);
   ASSERT_GT(beyond, 0) << "no point beyond the arm's reach: the check checks nothing";
   EXPECT_GE(beyondReached, 0.9 * beyond);
+  EXPECT_GE(reached, 0.9 * static_cast<double>(rows.size())) << "issue 12's bar for the widened sweep";
+}
+
+// The whole sweep's bar on the firm palm configuration (course::firmCourseParams, 1 ms; its
+// natural landings from crawl_only_firm.lua): >= 90 % of the 154 points reached within 3 cm,
+// and no fall.
+TEST(MarkEnvelopePlanned, OnTheFirmPalmNineInTenPointsAreReached) {
+  const auto rows = runSweep("mark_envelope_planned_firm.lua");
+  ASSERT_EQ(rows.size(), 154u);
+  int reached = 0, fell = 0;
+  std::map<std::string, int> reasons;
+  for (const auto& row : rows) {
+    const bool ok = row.at("reached") == "1" && !row.at("error_m").empty() && std::stod(row.at("error_m")) <= 0.03;
+    reached += ok;
+    fell += row.at("fell") == "1";
+    if (!ok) ++reasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
+  }
+  std::printf("[ measured ] firm palm, planner and guide on, marks known 2 s ahead: %d of 154 reached within 3 cm, %d fell\n",
+              reached, fell);
+  for (const auto& [k, n] : reasons) std::printf("[ measured ]   %3d %s\n", n, k.c_str());
+  EXPECT_EQ(fell, 0);
   EXPECT_GE(reached, 0.9 * static_cast<double>(rows.size())) << "issue 12's bar for the widened sweep";
 }
 
