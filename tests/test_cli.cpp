@@ -306,7 +306,7 @@ TEST(Cli, InterruptExitCodeIsDocumented) {
 // resumes it; that command finishes the sweep, running only the points left.
 TEST(Cli, InterruptedSweepSaysHowToResume) {
   const fs::path out = outDir("sweep_sigint");
-  crawlsim::test::ChildProcess child({CRAWLSIM_EXE, "sweep", data("tiny_sweep.lua"), "--out", out.string(), "--jobs", "1"});
+  crawlsim::test::ChildProcess child({CRAWLSIM_EXE, "sweep", data("slow_sweep.lua"), "--out", out.string(), "--jobs", "1"});
   ASSERT_TRUE(child.started());
   // Wait for the first finished point.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -317,7 +317,7 @@ TEST(Cli, InterruptedSweepSaysHowToResume) {
       n += it->path().extension() == ".json" ? 1 : 0;
     return n;
   };
-  while (donePoints() == 0 && std::chrono::steady_clock::now() < deadline && !child.waitExit(0.1)) {
+  while (donePoints() == 0 && std::chrono::steady_clock::now() < deadline && !child.waitExit(0.01)) {
   }
   ASSERT_GT(donePoints(), 0) << child.output();
   child.signal(SIGINT);
@@ -335,7 +335,7 @@ TEST(Cli, InterruptedSweepSaysHowToResume) {
   const auto at = child.output().find(key);
   ASSERT_NE(at, std::string::npos) << child.output();
   const std::string resume = child.output().substr(at + key.size(), child.output().find('\n', at) - at - key.size());
-  EXPECT_NE(resume.find(" sweep " + data("tiny_sweep.lua") + " --out " + out.string() + " --jobs 1"), std::string::npos)
+  EXPECT_NE(resume.find(" sweep " + data("slow_sweep.lua") + " --out " + out.string() + " --jobs 1"), std::string::npos)
       << resume;
   auto r = crawlsim::test::runShell(resume);
   ASSERT_EQ(r.code, 0) << resume << "\n" << r.output;
