@@ -8,12 +8,7 @@
 local helpers = require "helpers"   -- scenarios/lib/helpers.lua
 
 scenario{ name = "stepping_stones_firm", duration = 20.0, seed = 1, model = "icub_crawler_palm_firm", step = 0.001 }
-planner.enabled = true
-heading.follow_marks = true
-decision.hover_hold = 2
-decision.swing_on_unload = true
-heading.flex_stride = 0
-heading.keep_prior = true
+helpers.firm_palm_course()
 -- Laid after the parameters: helpers.course takes the hands' tracks from a plain crawl of
 -- this model and step.
 local stones = helpers.course{ seed = 1 }

@@ -17,6 +17,7 @@
 
 #include "CourseRun.h"
 #include "control/ArmKinematics.h"
+#include "params/ParamRegistry.h"
 #include "support/Process.h"
 
 namespace crawlsim {
@@ -112,6 +113,45 @@ TEST(Course, LuaAndCppLayTheSameCourse) {
     }
   }
   EXPECT_EQ(compared, 24u);
+}
+
+// helpers.firm_palm_course (scenarios) and course::firmCourseParams (these tests) set the
+// same configuration: every parameter of the registry, read back in Lua after the helper.
+TEST(Course, LuaAndCppSetTheSameFirmPalmConfiguration) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / "crawlsim_firm_palm_course";
+  fs::remove_all(d);
+  fs::create_directories(d / "lib");
+  fs::copy_file(fs::path(CRAWLSIM_SOURCE_DIR) / "scenarios" / "lib" / "helpers.lua", d / "lib" / "helpers.lua");
+  std::ofstream lua(d / "firm.lua");
+  lua << "local helpers = require \"helpers\"\n"
+         "scenario{ name = \"firm\", duration = 0.01 }\n"
+         "helpers.firm_palm_course()\n";
+  for (const ParamSpec& spec : paramRegistry())
+    lua << "print(\"param " << spec.group << "." << spec.name << " \" .. string.format(\"%.17g\", " << spec.group << "."
+        << spec.name << (spec.isBoolean() ? " and 1 or 0" : "") << "))\n";
+  lua.close();
+  const auto r = test::runShell(std::string(CRAWLSIM_EXE) + " run " + (d / "firm.lua").string() + " --quiet --out " +
+                                (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const ControllerParams want = firmCourseParams();
+  std::istringstream lines(r.output);
+  std::string word, name;
+  std::size_t compared = 0, differ = 0;
+  while (lines >> word) {
+    if (word != "param") continue;
+    double v = 0;
+    lines >> name >> v;
+    const auto dot = name.find('.');
+    const ParamSpec* spec = findParam(name.substr(0, dot), name.substr(dot + 1));
+    ASSERT_NE(spec, nullptr) << name;
+    const double expected = spec->isBoolean() ? (getParamFlag(*spec, want) ? 1.0 : 0.0) : getParamAsNumber(*spec, want);
+    EXPECT_EQ(v, expected) << name;
+    differ += v != getParamAsNumber(*spec, ControllerParams{}) && !spec->isBoolean() ? 1 : 0;
+    ++compared;
+  }
+  EXPECT_EQ(compared, paramRegistry().size());
+  EXPECT_GT(differ, 0u) << "the configuration changes no number from the defaults: the check checks little";
 }
 
 // Ten seeds lay ten different courses: the first stone's offset from its track spreads over

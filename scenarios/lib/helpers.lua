@@ -41,6 +41,21 @@ function helpers.mark_near_landing(p, touchdowns, lead)
   error("no natural landing of the " .. p.hand .. " hand after " .. after .. " s")
 end
 
+-- The course configuration on the firm palm crawler (README "The firm palm's steering";
+-- course::firmCourseParams in the tests): the step planner and the course guide on, the
+-- hover hold at 2 N, the swing on unloading, the legs steering by their hips' sway alone
+-- (there the flexion stride turns the crawl against the steer), and the heading held at the
+-- one the crawl went on before its first reach (this crawl's start turns it +3.9 deg). The
+-- scenario names the model and its 1 ms step itself (scenario{ model =, step = }).
+function helpers.firm_palm_course()
+  planner.enabled = true
+  heading.follow_marks = true
+  decision.hover_hold = 2
+  decision.swing_on_unload = true
+  heading.flex_stride = 0
+  heading.keep_prior = true
+end
+
 -- A seeded random course of stepping stones (issue 12), all laid at once: n marks (8 by
 -- default) for alternating hands, the first at start_x, each next one gap_min..gap_max
 -- further along x, each up to `side` either side of its hand's natural track (left_y,

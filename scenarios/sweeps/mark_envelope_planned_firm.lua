@@ -1,8 +1,8 @@
 -- mark_envelope_planned.lua on the firm palm configuration (the one whose courses hold each
--- hand on its mark; course::firmCourseParams, scenarios/stepping_stones_firm.lua): the same
--- grid (-15..+15 cm forward x -9..+9 cm outward of each hand's natural landing, 3 cm steps,
--- 154 points of 12 s), the natural landings from the firm crawl at 1 ms, each mark known 2 s
--- before the landing it is laid beside. Results: docs/sweep_mark_envelope_planned_firm/.
+-- hand on its mark; helpers.firm_palm_course, course::firmCourseParams): the same grid (-15..+15
+-- cm forward x -9..+9 cm outward of each hand's natural landing, 3 cm steps, 154 points of
+-- 12 s), the natural landings from the firm crawl at 1 ms, each mark known 2 s before the
+-- landing it is laid beside. Results: docs/sweep_mark_envelope_planned_firm/.
 sweep{
   name = "mark_envelope_planned_firm",
   base = "../crawl_only_firm.lua",
@@ -13,12 +13,8 @@ sweep{
     { name = "dy", values = range(-0.09, 0.09, 0.03) },
   },
   setup = function(p)
-    planner.enabled = true
-    heading.follow_marks = true
-    decision.hover_hold = 2
-    decision.swing_on_unload = true
-    heading.flex_stride = 0
-    heading.keep_prior = true
-    require("helpers").mark_near_landing(p, baseline_touchdowns, 2.0)
+    local helpers = require "helpers"
+    helpers.firm_palm_course()
+    helpers.mark_near_landing(p, baseline_touchdowns, 2.0)
   end,
 }

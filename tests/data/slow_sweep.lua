@@ -1,20 +1,12 @@
--- tiny_sweep.lua's 6 points at 60 s each (~0.3 s of wall time a point in Release): the
--- interrupt test signals the sweep after its first point and needs the others still to run
--- (at 5.5 s a point, ~0.03 s, the whole sweep ended between two of its polls).
+-- 6 points of 60 s of plain crawl (~0.3 s of wall time a point in Release): the interrupt
+-- test signals the sweep after its first point and needs the others still to run
+-- (tiny_sweep.lua's points, ~0.03 s each, all ended between two of its polls).
 sweep{
   name = "slow",
   base = "../../scenarios/crawl_only.lua",
   duration = 60.0,
   axes = {
-    { name = "cpg.mu", values = { 0.28, 0.3 } },
-    { name = "dx", values = { -0.02, 0.0, 0.02 } },
+    { name = "cpg.nu", values = { 0.3, 0.32 } },
+    { name = "gait.elbow_lift", values = { 0.9, 0.95, 1.0 } },
   },
-  setup = function(p)
-    for _, td in ipairs(baseline_touchdowns) do
-      if td.limb == "left_arm" and td.t > 4.5 then
-        mark{ id = "m", x = td.x + p.dx, y = td.y, hand = "left" }
-        return
-      end
-    end
-  end,
 }
