@@ -5,7 +5,9 @@
 // course::courseParams() (DIAG_DEFAULT: over the defaults), DIAG_VERBOSE a line per miss,
 // DIAG_REACHES a line per reach (its slide, shift, slip, skid, and "land": the slide within
 // 50 ms of touchdown), DIAG_MODEL=palm the crawler with a palm or DIAG_MODEL=<file>.lua a
-// model in models/, DIAG_STEP the physics' step in s (Diag.Courses, Diag.SkidTrace).
+// model in models/, DIAG_STEP the physics' step in s (Diag.Courses, Diag.SkidTrace),
+// DIAG_TRACKDEG (Diag.Courses) each mark moved left by its x from the first times the
+// tangent of that many degrees (the course laid along a track at that angle from x).
 //   Diag.Courses: marks reached within 3 cm, reaches slid <= 1 cm, falls, and the misses by
 //     reason (seeds 1-40 take ~7 s; DIAG_VERBOSE: each miss with the time from its first reach
 //     start to its first touchdown, "lead");
@@ -108,7 +110,10 @@ TEST(Diag, Courses) {
   std::map<std::string, int> why;
   for (int seed = s0; seed <= s1; ++seed) {
     if (std::getenv("DIAG_ALLMARKS")) std::printf("SEED %d\n", seed);
-    const CourseRun r = run(layCourse(seed, startX, leftY, rightY), 25.0, p, diagModel(), diagPhysics());
+    auto marks = layCourse(seed, startX, leftY, rightY);
+    if (const char* d = std::getenv("DIAG_TRACKDEG"))
+      for (auto& mk : marks) mk.y += (mk.x - startX) * std::tan(std::atof(d) * M_PI / 180);
+    const CourseRun r = run(marks, 25.0, p, diagModel(), diagPhysics());
     for (const auto& m : r.marks) {
       const bool ok = m.reached && m.error_m && *m.error_m <= 0.03;
       if (std::getenv("DIAG_ALLMARKS"))
