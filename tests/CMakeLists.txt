@@ -26,8 +26,10 @@ target_link_libraries(crawlsim_tests PRIVATE crawlsim_core GTest::gtest GTest::g
 target_compile_options(crawlsim_tests PRIVATE ${CRAWLSIM_WARNINGS})
 target_compile_definitions(crawlsim_tests PRIVATE CRAWLSIM_EXE="$<TARGET_FILE:crawlsim>")
 add_dependencies(crawlsim_tests crawlsim)
+# A hang guard, not a speed check: under ASan+UBSan with -j2 the firm palm's widened sweep
+# (MarkEnvelopePlanned.OnTheFirmPalmNineInTenPointsAreReached) took 313-435 s on CI's machine.
 gtest_discover_tests(crawlsim_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600)
+                     PROPERTIES TIMEOUT 1200)
 
 # The scenario suite: every scenarios/*.lua is a CTest case that passes when its
 # expectations hold (exit 0). Adding a file adds a test (re-globbed at build time).
