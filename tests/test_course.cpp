@@ -79,14 +79,21 @@ TEST(Course, SingleReachHeadingAndSpeedRecoverOnTheFirmPalm) {
   EXPECT_GE(r.speed_ratio, 0.9);
 }
 
-// The course tests lay their courses in C++; scenarios lay them with helpers.course. Both
-// must lay the same marks, to the last bit, for the same seed.
-TEST(Course, LuaAndCppLayTheSameCourse) {
+// A fresh temporary folder with scenarios/lib/helpers.lua in its lib/, for scenarios
+// written by a test that `require "helpers"`.
+std::filesystem::path makeHelpersFolder(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path d = fs::temp_directory_path() / "crawlsim_course_generator";
+  const fs::path d = fs::temp_directory_path() / name;
   fs::remove_all(d);
   fs::create_directories(d / "lib");
   fs::copy_file(fs::path(CRAWLSIM_SOURCE_DIR) / "scenarios" / "lib" / "helpers.lua", d / "lib" / "helpers.lua");
+  return d;
+}
+
+// The course tests lay their courses in C++; scenarios lay them with helpers.course. Both
+// must lay the same marks, to the last bit, for the same seed.
+TEST(Course, LuaAndCppLayTheSameCourse) {
+  const std::filesystem::path d = makeHelpersFolder("crawlsim_course_generator");
   std::size_t compared = 0;
   for (const unsigned seed : {1u, 7u, 123456789u}) {
     std::ofstream(d / "course.lua") << "local helpers = require \"helpers\"\n"
@@ -118,11 +125,7 @@ TEST(Course, LuaAndCppLayTheSameCourse) {
 // helpers.firm_palm_course (scenarios) and course::firmCourseParams (these tests) set the
 // same configuration: every parameter of the registry, read back in Lua after the helper.
 TEST(Course, LuaAndCppSetTheSameFirmPalmConfiguration) {
-  namespace fs = std::filesystem;
-  const fs::path d = fs::temp_directory_path() / "crawlsim_firm_palm_course";
-  fs::remove_all(d);
-  fs::create_directories(d / "lib");
-  fs::copy_file(fs::path(CRAWLSIM_SOURCE_DIR) / "scenarios" / "lib" / "helpers.lua", d / "lib" / "helpers.lua");
+  const std::filesystem::path d = makeHelpersFolder("crawlsim_firm_palm_course");
   std::ofstream lua(d / "firm.lua");
   lua << "local helpers = require \"helpers\"\n"
          "scenario{ name = \"firm\", duration = 0.01 }\n"
