@@ -218,6 +218,39 @@ inline PhysicsOptions firmPhysics() {
   return o;
 }
 
+// After a single reach on a mark `outward` m outward of the left hand's natural landing:
+// the heading 1-4 cycles (1.024 s each) after it against a plain crawl's at the same time
+// (deg, heading_deg[c]), and the speed over the next 5 s against the plain crawl's.
+struct SingleReachRecovery {
+  bool reached = false;
+  std::array<double, 5> heading_deg{};  // [c]: c cycles after the reach ([0] unused)
+  double speed_ratio = 0;
+};
+inline SingleReachRecovery measureSingleReach(const ControllerParams& params = {}, const RobotModel& robot = model(),
+                                              const PhysicsOptions& physics = {}, double outward = 0.03) {
+  double startX = 0;
+  const auto [leftY, rightY] = naturalTrack(&startX, robot, physics);
+  (void)rightY;
+  Mark m;
+  m.id = "m", m.x = startX, m.y = leftY + outward, m.hand = Hand::Left;
+  const CourseRun r = run({m}, 15.0, params, robot, physics);
+  const CourseRun plain = run({}, 15.0, params, robot, physics);
+  SingleReachRecovery out;
+  out.reached = r.marks[0].reached;
+  if (!out.reached) return out;
+  const double t0 = *r.marks[0].reached_s;
+  auto at = [](const CourseRun& c, const std::vector<double>& v, double t) {
+    std::size_t i = 0;
+    while (i + 1 < c.t.size() && c.t[i] < t) ++i;
+    return v[i];
+  };
+  for (int c = 1; c <= 4; ++c)
+    out.heading_deg[c] = (at(r, r.yaw, t0 + c * 1.024) - at(plain, plain.yaw, t0 + c * 1.024)) * 180 / M_PI;
+  const double v = (at(r, r.x, t0 + 5) - at(r, r.x, t0)) / 5, vPlain = (at(plain, plain.x, t0 + 5) - at(plain, plain.x, t0)) / 5;
+  out.speed_ratio = v / vPlain;
+  return out;
+}
+
 // Issue 12's ten seeded courses (seeds 1-10, 8 marks each, 25 s), laid on the tracks of a
 // plain crawl with the same model and physics, and what the course bars read on them.
 struct TenCourses {

@@ -233,6 +233,15 @@ inline std::vector<std::map<std::string, std::string>> readCsv(const std::string
   return rows;
 }
 
+// A results.csv row's point reached within the mark's 3 cm radius (the measure), and
+// the kind of its miss: its `reason` up to the first figure.
+inline bool reachedWithin3cm(const std::map<std::string, std::string>& row) {
+  return row.at("reached") == "1" && !row.at("error_m").empty() && std::stod(row.at("error_m")) <= 0.03;
+}
+inline std::string missKind(const std::map<std::string, std::string>& row) {
+  return row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"));
+}
+
 // Runs `crawlsim sweep scenarios/sweeps/<file> --jobs 2 --quiet` into a fresh temporary folder
 // and returns its results.csv; none (and a test failure) when the command fails. The folder
 // is this process's own: two checkouts' suites run at once on one machine shared it, and one

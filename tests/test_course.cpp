@@ -24,45 +24,15 @@ namespace crawlsim {
 namespace {
 using namespace course;
 
-// After a single reach: the heading 3 cycles (1.024 s each) after it against the plain
-// crawl's at the same time (deg), and the speed over the next 5 s against the plain crawl's.
-struct SingleReachRecovery {
-  bool reached = false;
-  double heading_deg = 0, speed_ratio = 0;
-};
-SingleReachRecovery measureSingleReach(const ControllerParams& params = {}, const RobotModel& robot = model(),
-                                       const PhysicsOptions& physics = {}) {
-  double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX, robot, physics);
-  (void)rightY;
-  Mark m;
-  m.id = "m", m.x = startX, m.y = leftY + 0.03, m.hand = Hand::Left;
-  const CourseRun r = run({m}, 15.0, params, robot, physics);
-  const CourseRun plain = run({}, 15.0, params, robot, physics);
-  SingleReachRecovery out;
-  out.reached = r.marks[0].reached;
-  if (!out.reached) return out;
-  const double t0 = *r.marks[0].reached_s;
-  auto at = [](const CourseRun& c, const std::vector<double>& v, double t) {
-    std::size_t i = 0;
-    while (i + 1 < c.t.size() && c.t[i] < t) ++i;
-    return v[i];
-  };
-  out.heading_deg = (at(r, r.yaw, t0 + 3 * 1.024) - at(plain, plain.yaw, t0 + 3 * 1.024)) * 180 / M_PI;
-  const double v = (at(r, r.x, t0 + 5) - at(r, r.x, t0)) / 5, vPlain = (at(plain, plain.x, t0 + 5) - at(plain, plain.x, t0)) / 5;
-  out.speed_ratio = v / vPlain;
-  return out;
-}
-
 // After a single reach (a mark 3 cm outward of the left hand's natural landing): the heading
 // back within 3 deg of the plain crawl's within 3 cycles, and the speed over the next 5 s at
 // least 0.9 of the plain crawl's.
 TEST(Course, SingleReachHeadingAndSpeedRecover) {
   const SingleReachRecovery r = measureSingleReach();
   ASSERT_TRUE(r.reached);
-  std::printf("[ measured ] heading 3 cycles after the reach %.2f deg off the plain crawl's; speed ratio %.3f\n", r.heading_deg,
+  std::printf("[ measured ] heading 3 cycles after the reach %.2f deg off the plain crawl's; speed ratio %.3f\n", r.heading_deg[3],
               r.speed_ratio);
-  EXPECT_LE(std::abs(r.heading_deg), 3.0);
+  EXPECT_LE(std::abs(r.heading_deg[3]), 3.0);
   EXPECT_GE(r.speed_ratio, 0.9);
 }
 
@@ -74,8 +44,8 @@ TEST(Course, SingleReachHeadingAndSpeedRecoverOnTheFirmPalm) {
   const SingleReachRecovery r = measureSingleReach(firmCourseParams(), palmFirmModel(), firmPhysics());
   ASSERT_TRUE(r.reached);
   std::printf("[ measured ] firm palm: heading 3 cycles after the reach %.2f deg off the plain crawl's; speed ratio %.3f\n",
-              r.heading_deg, r.speed_ratio);
-  EXPECT_LE(std::abs(r.heading_deg), 3.0);
+              r.heading_deg[3], r.speed_ratio);
+  EXPECT_LE(std::abs(r.heading_deg[3]), 3.0);
   EXPECT_GE(r.speed_ratio, 0.9);
 }
 

@@ -33,12 +33,12 @@ TEST(MarkEnvelopePlanned, MarksAheadBeyondTheArmAreReachedByAdaptingTheGait) {
   for (const auto& row : rows) {
     const Hand h = row.at("hand") == "left" ? Hand::Left : Hand::Right;
     const double dx = std::stod(row.at("dx")), dy = std::stod(row.at("dy"));
-    const bool ok = row.at("reached") == "1" && !row.at("error_m").empty() && std::stod(row.at("error_m")) <= 0.03;
+    const bool ok = reachedWithin3cm(row);
     reached += ok;
     fell += row.at("fell") == "1";
-    if (!ok) ++reasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
+    if (!ok) ++reasons[missKind(row)];
     const Verdict v = judge(landings[static_cast<int>(h)], dx, dy, margin);
-    if (!ok && v.inside()) ++missedInside, ++insideReasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
+    if (!ok && v.inside()) ++missedInside, ++insideReasons[missKind(row)];
     if (dx > 0 && std::abs(dy) <= 0.03 + 1e-9 && !v.kinematic) {
       ++beyond;
       beyondReached += ok;
@@ -71,10 +71,10 @@ TEST(MarkEnvelopePlanned, OnTheFirmPalmNineInTenPointsAreReached) {
   int reached = 0, fell = 0;
   std::map<std::string, int> reasons;
   for (const auto& row : rows) {
-    const bool ok = row.at("reached") == "1" && !row.at("error_m").empty() && std::stod(row.at("error_m")) <= 0.03;
+    const bool ok = reachedWithin3cm(row);
     reached += ok;
     fell += row.at("fell") == "1";
-    if (!ok) ++reasons[row.at("reason").substr(0, row.at("reason").find_first_of("0123456789"))];
+    if (!ok) ++reasons[missKind(row)];
   }
   std::printf("[ measured ] firm palm, planner and guide on, marks known 2 s ahead: %d of 154 reached within 3 cm, %d fell\n",
               reached, fell);

@@ -511,30 +511,16 @@ TEST(Diag, Crab) {
 // 3 cm outward of / on / 3 cm inward of the left hand's natural landing; the heading 1-4
 // cycles (1.024 s) after the reach against a plain crawl's, and the speed ratio over 5 s.
 TEST(Diag, SingleReach) {
-  const ControllerParams p = diagParams();
-  double startX = 0;
-  const auto [leftY, rightY] = naturalTrack(&startX, diagModel(), diagPhysics());
-  (void)rightY;
-  const CourseRun plain = run({}, 15.0, p, diagModel(), diagPhysics());
   for (double dy : {0.03, 0.0, -0.03}) {
-    Mark m;
-    m.id = "m", m.x = startX, m.y = leftY + dy, m.hand = Hand::Left;
-    const CourseRun r = run({m}, 15.0, p, diagModel(), diagPhysics());
-    if (!r.marks[0].reached) {
+    const SingleReachRecovery r = measureSingleReach(diagParams(), diagModel(), diagPhysics(), dy);
+    if (!r.reached) {
       std::printf("mark %+.2f m outward: not reached\n", dy);
       continue;
     }
-    const double t0 = *r.marks[0].reached_s;
-    auto at = [](const CourseRun& c, const std::vector<double>& v, double t) {
-      std::size_t i = 0;
-      while (i + 1 < c.t.size() && c.t[i] < t) ++i;
-      return v[i];
-    };
     for (int cycles = 1; cycles <= 4; ++cycles)
       std::printf("mark %+.2f m outward: %d cycles after the reach the heading is %+.2f deg off the plain crawl's\n", dy, cycles,
-                  (at(r, r.yaw, t0 + cycles * 1.024) - at(plain, plain.yaw, t0 + cycles * 1.024)) * 180 / M_PI);
-    const double v = (at(r, r.x, t0 + 5) - at(r, r.x, t0)) / 5, vPlain = (at(plain, plain.x, t0 + 5) - at(plain, plain.x, t0)) / 5;
-    std::printf("mark %+.2f m outward: speed ratio %.3f, fell %d\n", dy, v / vPlain, int(r.fell));
+                  r.heading_deg[cycles]);
+    std::printf("mark %+.2f m outward: speed ratio %.3f\n", dy, r.speed_ratio);
   }
 }
 
